@@ -64,6 +64,62 @@ pub trait StateSpace: sealed::Sealed {
     }
 }
 
+/// The accessors both model types share: inherent methods (usable without importing
+/// [`StateSpace`]) and the [`StateSpace`] implementation forwarding to them.
+macro_rules! state_space_accessors {
+    ($ty:ident, $a:literal, $b:literal, |$s:ident| $domain:expr) => {
+        impl $ty {
+            #[doc = concat!("The state matrix ", $a, ", `states x states`.")]
+            pub fn a(&self) -> MatRef<'_, f64> {
+                self.a.as_ref()
+            }
+            #[doc = concat!("The input matrix ", $b, ", `states x inputs`.")]
+            pub fn b(&self) -> MatRef<'_, f64> {
+                self.b.as_ref()
+            }
+            /// The output matrix $C$, `outputs x states`.
+            pub fn c(&self) -> MatRef<'_, f64> {
+                self.c.as_ref()
+            }
+            /// The feedthrough matrix $D$, `outputs x inputs`.
+            pub fn d(&self) -> MatRef<'_, f64> {
+                self.d.as_ref()
+            }
+            /// Number of states $n$.
+            pub fn states(&self) -> usize {
+                self.a.nrows()
+            }
+            /// Number of inputs $m$.
+            pub fn inputs(&self) -> usize {
+                self.b.ncols()
+            }
+            /// Number of outputs $p$.
+            pub fn outputs(&self) -> usize {
+                self.c.nrows()
+            }
+        }
+
+        impl StateSpace for $ty {
+            fn a(&self) -> MatRef<'_, f64> {
+                $ty::a(self)
+            }
+            fn b(&self) -> MatRef<'_, f64> {
+                $ty::b(self)
+            }
+            fn c(&self) -> MatRef<'_, f64> {
+                $ty::c(self)
+            }
+            fn d(&self) -> MatRef<'_, f64> {
+                $ty::d(self)
+            }
+            fn domain(&self) -> TimeDomain {
+                let $s = self;
+                $domain
+            }
+        }
+    };
+}
+
 /// Validates `a` (n x n), `b` (n x m), `c` (p x n), `d` (p x m); returns `d` (zeros if `None`).
 fn validate(
     a: MatRef<'_, f64>,
@@ -171,54 +227,11 @@ impl ContinuousStateSpace {
         )?;
         Ok(Self { a, b, c, d })
     }
-
-    /// The state matrix $A$, `states x states`.
-    pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
-    }
-    /// The input matrix $B$, `states x inputs`.
-    pub fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
-    }
-    /// The output matrix $C$, `outputs x states`.
-    pub fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
-    }
-    /// The feedthrough matrix $D$, `outputs x inputs`.
-    pub fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
-    }
-    /// Number of states $n$.
-    pub fn states(&self) -> usize {
-        self.a.nrows()
-    }
-    /// Number of inputs $m$.
-    pub fn inputs(&self) -> usize {
-        self.b.ncols()
-    }
-    /// Number of outputs $p$.
-    pub fn outputs(&self) -> usize {
-        self.c.nrows()
-    }
 }
 
-impl StateSpace for ContinuousStateSpace {
-    fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
-    }
-    fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
-    }
-    fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
-    }
-    fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
-    }
-    fn domain(&self) -> TimeDomain {
-        TimeDomain::Continuous
-    }
-}
+state_space_accessors!(ContinuousStateSpace, "$A$", "$B$", |_s| {
+    TimeDomain::Continuous
+});
 
 /// A discrete-time linear model $x(k+1) = A x(k) + B u(k),\ y(k) = C x(k) + D u(k)$ with
 /// sample time `dt` (paper eq. (9) without the noise terms, $A = F$, $B = G$), validated on
@@ -282,57 +295,18 @@ impl DiscreteStateSpace {
         Ok(Self { a, b, c, d, dt })
     }
 
-    /// The state matrix $A$ (the paper's $F$), `states x states`.
-    pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
-    }
-    /// The input matrix $B$ (the paper's $G$), `states x inputs`.
-    pub fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
-    }
-    /// The output matrix $C$, `outputs x states`.
-    pub fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
-    }
-    /// The feedthrough matrix $D$, `outputs x inputs`.
-    pub fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
-    }
     /// The sample time in seconds (the paper's $h$).
     pub fn dt(&self) -> f64 {
         self.dt
     }
-    /// Number of states $n$.
-    pub fn states(&self) -> usize {
-        self.a.nrows()
-    }
-    /// Number of inputs $m$.
-    pub fn inputs(&self) -> usize {
-        self.b.ncols()
-    }
-    /// Number of outputs $p$.
-    pub fn outputs(&self) -> usize {
-        self.c.nrows()
-    }
 }
 
-impl StateSpace for DiscreteStateSpace {
-    fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
-    }
-    fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
-    }
-    fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
-    }
-    fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
-    }
-    fn domain(&self) -> TimeDomain {
-        TimeDomain::Discrete { dt: self.dt }
-    }
-}
+state_space_accessors!(
+    DiscreteStateSpace,
+    "$A$ (the paper's $F$)",
+    "$B$ (the paper's $G$)",
+    |s| TimeDomain::Discrete { dt: s.dt }
+);
 
 /// The unvalidated serde form of [`ContinuousStateSpace`].
 #[derive(Deserialize)]

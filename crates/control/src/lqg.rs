@@ -21,7 +21,8 @@ use lqg_estimation::Observer;
 ///
 /// Each [`step`](Self::step) does, in order: `observer.correct(y)`, the law above, and
 /// `observer.predict(u)` with the input actually applied, so the estimate stays unbiased
-/// whatever the reference.
+/// whatever the reference; all three through one
+/// [`Observer::step_feedback`] with $u_0 = N_r r$ and $K = L$.
 #[derive(Clone, Debug)]
 pub struct Lqg<O> {
     observer: O,
@@ -33,6 +34,47 @@ pub struct Lqg<O> {
     fixed: Vec<f64>,
     servo: ServoMap,
     u: Vec<f64>,
+    /// $N_r r$ of the last [`step`](Self::step) (general orders only).
+    u0: Vec<f64>,
+    /// The body of [`step`](Self::step), picked once in [`new`](Self::new).
+    kernel: StepKernel<O>,
+}
+
+/// The body of [`Lqg::step`]: `(controller, y, r)`, writing `u`.
+type StepKernel<O> = fn(&mut Lqg<O>, &[f64], &[f64]);
+
+/// [`Lqg::step`] for `R` references and `M` inputs: $u_0 = N_r r$ with the loops
+/// unrolled, then the observer's [`Observer::step_feedback`] (fused for small orders by
+/// the steady-state observers). Callgrind, one `lqg_step/paper`: 412 instructions with
+/// the runtime-sized law and separate observer calls, see `docs/performance.md`. The
+/// same operations in the same order as [`step_general`], so the same bits.
+fn step_fixed<O: Observer, const R: usize, const M: usize>(s: &mut Lqg<O>, y: &[f64], r: &[f64]) {
+    assert_eq!(r.len(), R, "r: wrong length");
+    let ff = &s.feedforward[..M * R];
+    let mut u0 = [0.0; M];
+    for i in 0..M {
+        let mut acc = 0.0;
+        for j in 0..R {
+            acc += ff[i * R + j] * r[j];
+        }
+        u0[i] = acc;
+    }
+    s.observer.step_feedback(y, &u0, &s.gain, &mut s.u);
+}
+
+/// [`Lqg::step`] for any orders.
+fn step_general<O: Observer>(s: &mut Lqg<O>, y: &[f64], r: &[f64]) {
+    let p = s.servo.references();
+    assert_eq!(r.len(), p, "r: wrong length");
+    // Rows of the feedforward: p >= 1 entries, guaranteed by `new`.
+    for (u0, ff) in s.u0.iter_mut().zip(s.feedforward.chunks_exact(p)) {
+        let mut acc = 0.0;
+        for (a, b) in ff.iter().zip(r) {
+            acc += a * b;
+        }
+        *u0 = acc;
+    }
+    s.observer.step_feedback(y, &s.u0, &s.gain, &mut s.u);
 }
 
 impl<O: Observer> Lqg<O> {
@@ -48,7 +90,10 @@ impl<O: Observer> Lqg<O> {
     /// $u_{ref} - L(\hat x - x_{ref})$ up to rounding (a few ulps of $|L|\,|x_{ref}|$).
     ///
     /// # Algorithm
-    /// One `m x n` by `n x p` product at construction; no allocation after it.
+    /// One `m x n` by `n x p` product at construction; no allocation after it. For up to
+    /// 3 references and inputs, [`step`](Self::step) runs a copy compiled for those
+    /// orders, chosen here once; the observer part is [`Observer::step_feedback`], which
+    /// the steady-state observers fuse for up to 8 states (same operations, same bits).
     ///
     /// ```
     /// # use lqg_estimation::Observer;
@@ -102,13 +147,27 @@ impl<O: Observer> Lqg<O> {
                     .map(|l| gain[(i, l)] * servo.state_map()[(l, j)])
                     .sum::<f64>()
         });
+        let kernel: StepKernel<O> = match (p, m) {
+            (1, 1) => step_fixed::<O, 1, 1>,
+            (1, 2) => step_fixed::<O, 1, 2>,
+            (1, 3) => step_fixed::<O, 1, 3>,
+            (2, 1) => step_fixed::<O, 2, 1>,
+            (2, 2) => step_fixed::<O, 2, 2>,
+            (2, 3) => step_fixed::<O, 2, 3>,
+            (3, 1) => step_fixed::<O, 3, 1>,
+            (3, 2) => step_fixed::<O, 3, 2>,
+            (3, 3) => step_fixed::<O, 3, 3>,
+            _ => step_general::<O>,
+        };
         Ok(Self {
+            kernel,
             observer,
             gain: (0..m * n).map(|idx| gain[(idx / n, idx % n)]).collect(),
             feedforward: (0..m * p).map(|idx| nr[(idx / p, idx % p)]).collect(),
             fixed: vec![0.0; m],
             servo,
             u: vec![0.0; m],
+            u0: vec![0.0; m],
         })
     }
 
@@ -120,28 +179,8 @@ impl<O: Observer> Lqg<O> {
     /// When `y` does not have the observer's output count or `r` the servo map's
     /// reference count (in a control loop a wrong length is a programming error).
     pub fn step(&mut self, y: &[f64], r: &[f64]) -> &[f64] {
-        let p = self.servo.references();
-        assert_eq!(r.len(), p, "r: wrong length");
-        self.observer.correct(y);
-        let n = self.observer.states();
-        let xh = self.observer.estimate();
-        // Rows of the feedforward (p >= 1 entries) and of the gain (n >= 1 entries), both
-        // guaranteed non-empty by `new`.
-        let rows = self
-            .feedforward
-            .chunks_exact(p)
-            .zip(self.gain.chunks_exact(n));
-        for (ui, (ff, l)) in self.u.iter_mut().zip(rows) {
-            let mut acc = 0.0;
-            for (a, b) in ff.iter().zip(r) {
-                acc += a * b;
-            }
-            for (a, b) in l.iter().zip(xh) {
-                acc -= a * b;
-            }
-            *ui = acc;
-        }
-        self.observer.predict(&self.u);
+        let kernel = self.kernel;
+        kernel(self, y, r);
         &self.u
     }
 
@@ -183,18 +222,8 @@ impl<O: Observer> Lqg<O> {
     /// # Panics
     /// When `y` has the wrong length (as the observer's `correct`).
     pub fn step_fixed(&mut self, y: &[f64]) -> &[f64] {
-        self.observer.correct(y);
-        let n = self.observer.states();
-        let xh = self.observer.estimate();
-        for (i, ui) in self.u.iter_mut().enumerate() {
-            let l = &self.gain[i * n..(i + 1) * n];
-            let mut acc = self.fixed[i];
-            for (a, b) in l.iter().zip(xh) {
-                acc -= a * b;
-            }
-            *ui = acc;
-        }
-        self.observer.predict(&self.u);
+        self.observer
+            .step_feedback(y, &self.fixed, &self.gain, &mut self.u);
         &self.u
     }
 

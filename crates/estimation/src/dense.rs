@@ -224,3 +224,144 @@ pub(crate) fn backward_solve_t(l: &[f64], v: &mut [f64], n: usize) {
         v[i] = s / l[i + i * n];
     }
 }
+
+/// `y = start + alpha a x` for a contiguous column-major `a` of `R x C`, both known at
+/// compile time: the kernel of the observers' steps for small orders, chosen once at
+/// construction (see `fixed_kernel!`). The same operations in the
+/// same order as [`gemv_slice`], so the same bits; with the sizes fixed the loops unroll
+/// completely and the length checks fold into one per slice (callgrind, one
+/// `lqg_step/paper`: 412 instructions through `gemv_slice`, see `docs/performance.md`).
+///
+/// # Panics
+/// When a slice is shorter than its compile-time size (callers pass vectors sized at
+/// construction).
+#[inline(always)]
+pub(crate) fn gemv_fixed<const R: usize, const C: usize>(
+    y: &mut [f64],
+    start: Start<'_>,
+    a: &[f64],
+    x: &[f64],
+    alpha: f64,
+) {
+    let mut acc = [0.0; R];
+    match start {
+        Start::Keep => acc.copy_from_slice(&y[..R]),
+        Start::Zero => {}
+        Start::From(base) => acc.copy_from_slice(&base[..R]),
+    }
+    let mut xs = [0.0; C];
+    xs.copy_from_slice(&x[..C]);
+    gemv_acc::<R, C>(&mut acc, a, &xs, alpha);
+    y[..R].copy_from_slice(&acc);
+}
+
+/// `acc += alpha a x` for a contiguous column-major `a` of `R x C` (the loop of
+/// [`gemv_fixed`], on values kept in registers).
+///
+/// # Panics
+/// When `a` is shorter than `R * C`.
+#[inline(always)]
+pub(crate) fn gemv_acc<const R: usize, const C: usize>(
+    acc: &mut [f64; R],
+    a: &[f64],
+    x: &[f64; C],
+    alpha: f64,
+) {
+    let a = &a[..R * C];
+    for j in 0..C {
+        let s = alpha * x[j];
+        for i in 0..R {
+            acc[i] += a[i + j * R] * s;
+        }
+    }
+}
+
+/// `u = u0 - K x` for `K` `M x N` row-major: the feedback law of
+/// [`Observer::step_feedback`](crate::Observer::step_feedback), on register values.
+///
+/// # Panics
+/// When `k` is shorter than `M * N`.
+#[inline(always)]
+pub(crate) fn feedback_law<const N: usize, const M: usize>(
+    u0: &[f64; M],
+    k: &[f64],
+    x: &[f64; N],
+) -> [f64; M] {
+    let k = &k[..M * N];
+    let mut u = [0.0; M];
+    for i in 0..M {
+        let mut acc = u0[i];
+        for j in 0..N {
+            acc -= k[i * N + j] * x[j];
+        }
+        u[i] = acc;
+    }
+    u
+}
+
+/// `u = u0 - K x` for any orders (`K` `u.len() x x.len()` row-major).
+#[inline]
+pub(crate) fn feedback_law_general(u: &mut [f64], u0: &[f64], k: &[f64], x: &[f64]) {
+    if x.is_empty() {
+        u.copy_from_slice(u0);
+        return;
+    }
+    for ((ui, &u0i), row) in u.iter_mut().zip(u0).zip(k.chunks_exact(x.len())) {
+        let mut acc = u0i;
+        for (a, b) in row.iter().zip(x) {
+            acc -= a * b;
+        }
+        *ui = acc;
+    }
+}
+
+/// Copies the first `N` entries of `v` into an array.
+///
+/// # Panics
+/// When `v` is shorter than `N`.
+#[inline(always)]
+pub(crate) fn load<const N: usize>(v: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
+    a.copy_from_slice(&v[..N]);
+    a
+}
+
+/// Picks `$f::<A, B>` for the runtime pair `($a, $b)` among the listed literals, as a
+/// function pointer of type `$t` (`None` outside the lists): the one-time dispatch of the
+/// observers' and the controller's fixed-order steps.
+macro_rules! fixed_kernel {
+    ($t:ty, $f:ident, $a:expr, $b:expr, [$($A:literal)*], $B:tt) => {
+        match $a {
+            $( $A => fixed_kernel!(@inner $t, $f, $A, $b, $B), )*
+            _ => None,
+        }
+    };
+    (@inner $t:ty, $f:ident, $A:literal, $b:expr, [$($B:literal)*]) => {
+        match $b {
+            $( $B => Some($f::<$A, $B> as $t), )*
+            _ => None,
+        }
+    };
+}
+
+/// [`fixed_kernel!`] over three orders: `$f::<A, B, C>` for the runtime triple.
+macro_rules! fixed_kernel3 {
+    ($t:ty, $f:ident, $a:expr, $b:expr, $c:expr, [$($A:literal)*], $B:tt, $C:tt) => {
+        match $a {
+            $( $A => fixed_kernel3!(@b $t, $f, $A, $b, $c, $B, $C), )*
+            _ => None,
+        }
+    };
+    (@b $t:ty, $f:ident, $A:literal, $b:expr, $c:expr, [$($B:literal)*], $C:tt) => {
+        match $b {
+            $( $B => fixed_kernel3!(@c $t, $f, $A, $B, $c, $C), )*
+            _ => None,
+        }
+    };
+    (@c $t:ty, $f:ident, $A:literal, $B:literal, $c:expr, [$($C:literal)*]) => {
+        match $c {
+            $( $C => Some($f::<$A, $B, $C> as $t), )*
+            _ => None,
+        }
+    };
+}

@@ -1,7 +1,9 @@
 //! The steady-state filtering observer of paper eqs. (12)-(13):
 //! $\hat x(k) = \bar x(k) + M (y(k) - C \bar x(k))$, $\bar x(k+1) = F \hat x(k) + G u(k)$.
 
-use crate::dense::{Start, gemv_slice, to_vec};
+use crate::dense::{
+    Start, feedback_law, feedback_law_general, gemv_acc, gemv_fixed, gemv_slice, load, to_vec,
+};
 use crate::{Dlqe, EstimationError, Observer, check};
 use faer::MatRef;
 
@@ -34,6 +36,13 @@ pub(crate) fn validate(
     Ok(Shapes { n, m, p })
 }
 
+/// A per-step kernel of an observer, chosen once at construction: a copy specialized for
+/// the model's orders when they are small, the general loops otherwise.
+pub(crate) type Kernel<T> = fn(&mut T, &[f64]);
+
+/// The fused kernel of [`Observer::step_feedback`]: `(observer, y, u0, k, u)`.
+pub(crate) type FeedbackKernel<T> = fn(&mut T, &[f64], &[f64], &[f64], &mut [f64]);
+
 /// Panics unless `v` has length `expected`: the per-step contract of [`Observer`].
 #[inline]
 pub(crate) fn expect_len(name: &str, v: &[f64], expected: usize) {
@@ -61,7 +70,10 @@ pub(crate) fn expect_len(name: &str, v: &[f64], expected: usize) {
 ///
 /// # Algorithm
 /// Matrices are copied once into contiguous column-major vectors; each step is plain
-/// matrix-vector loops into preallocated buffers. Allocation-free by construction:
+/// matrix-vector loops into preallocated buffers. For up to 8 states and up to 3 outputs
+/// and inputs, [`new`](Self::new) picks copies of the step compiled for those orders
+/// (unrolled, no loop control or per-call size dispatch; same operations, same bits).
+/// Allocation-free by construction:
 /// [`correct`](Observer::correct) and [`predict`](Observer::predict) write only into
 /// vectors sized in [`new`](Self::new).
 ///
@@ -93,6 +105,77 @@ pub struct FilteringObserver {
     prediction: Vec<f64>,
     estimate: Vec<f64>,
     innovation: Vec<f64>,
+    correct_kernel: Kernel<Self>,
+    predict_kernel: Kernel<Self>,
+    feedback_kernel: FeedbackKernel<Self>,
+}
+
+/// Eqs. (12), the feedback law and (13) for `N` states, `P` outputs and `M` inputs, in
+/// registers: the operations of [`correct_fixed`], [`feedback_law`] and
+/// [`predict_fixed`] in their order, stored once at the end.
+fn feedback_fixed<const N: usize, const P: usize, const M: usize>(
+    o: &mut FilteringObserver,
+    y: &[f64],
+    u0: &[f64],
+    k: &[f64],
+    u: &mut [f64],
+) {
+    let xbar = load::<N>(&o.prediction);
+    let mut nu = load::<P>(y);
+    gemv_acc::<P, N>(&mut nu, &o.c, &xbar, -1.0);
+    let mut xhat = xbar;
+    gemv_acc::<N, P>(&mut xhat, &o.gain, &nu, 1.0);
+    let v = feedback_law::<N, M>(&load::<M>(u0), k, &xhat);
+    let mut next = [0.0; N];
+    gemv_acc::<N, N>(&mut next, &o.f, &xhat, 1.0);
+    gemv_acc::<N, M>(&mut next, &o.g, &v, 1.0);
+    o.innovation[..P].copy_from_slice(&nu);
+    o.estimate[..N].copy_from_slice(&xhat);
+    o.prediction[..N].copy_from_slice(&next);
+    u[..M].copy_from_slice(&v);
+}
+
+/// [`Observer::step_feedback`], any orders.
+fn feedback_general(o: &mut FilteringObserver, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+    correct_general(o, y);
+    feedback_law_general(u, u0, k, &o.estimate);
+    predict_general(o, u);
+}
+
+/// Eq. (12) for `N` states and `P` outputs.
+fn correct_fixed<const N: usize, const P: usize>(o: &mut FilteringObserver, y: &[f64]) {
+    gemv_fixed::<P, N>(&mut o.innovation, Start::From(y), &o.c, &o.prediction, -1.0);
+    gemv_fixed::<N, P>(
+        &mut o.estimate,
+        Start::From(&o.prediction),
+        &o.gain,
+        &o.innovation,
+        1.0,
+    );
+}
+
+/// Eq. (12), any orders.
+fn correct_general(o: &mut FilteringObserver, y: &[f64]) {
+    gemv_slice(&mut o.innovation, Start::From(y), &o.c, &o.prediction, -1.0);
+    gemv_slice(
+        &mut o.estimate,
+        Start::From(&o.prediction),
+        &o.gain,
+        &o.innovation,
+        1.0,
+    );
+}
+
+/// Eq. (13) for `N` states and `M` inputs.
+fn predict_fixed<const N: usize, const M: usize>(o: &mut FilteringObserver, u: &[f64]) {
+    gemv_fixed::<N, N>(&mut o.prediction, Start::Zero, &o.f, &o.estimate, 1.0);
+    gemv_fixed::<N, M>(&mut o.prediction, Start::Keep, &o.g, u, 1.0);
+}
+
+/// Eq. (13), any orders.
+fn predict_general(o: &mut FilteringObserver, u: &[f64]) {
+    gemv_slice(&mut o.prediction, Start::Zero, &o.f, &o.estimate, 1.0);
+    gemv_slice(&mut o.prediction, Start::Keep, &o.g, u, 1.0);
 }
 
 impl FilteringObserver {
@@ -112,6 +195,14 @@ impl FilteringObserver {
         x0_prediction: &[f64],
     ) -> Result<Self, EstimationError> {
         let s = validate(f, g, c, "m", m, x0_prediction)?;
+        let correct_kernel =
+            fixed_kernel!(Kernel<Self>, correct_fixed, s.n, s.p, [1 2 3 4 5 6 7 8], [1 2 3])
+                .unwrap_or(correct_general);
+        let predict_kernel =
+            fixed_kernel!(Kernel<Self>, predict_fixed, s.n, s.m, [1 2 3 4 5 6 7 8], [0 1 2 3])
+                .unwrap_or(predict_general);
+        let feedback_kernel = fixed_kernel3!(FeedbackKernel<Self>, feedback_fixed, s.n, s.p, s.m, [1 2 3 4 5 6 7 8], [1 2 3], [1 2 3])
+            .unwrap_or(feedback_general);
         Ok(Self {
             n: s.n,
             m: s.m,
@@ -123,6 +214,9 @@ impl FilteringObserver {
             prediction: x0_prediction.to_vec(),
             estimate: x0_prediction.to_vec(),
             innovation: vec![0.0; s.p],
+            correct_kernel,
+            predict_kernel,
+            feedback_kernel,
         })
     }
 
@@ -161,38 +255,36 @@ impl Observer for FilteringObserver {
     ///
     /// # Panics
     /// When `y` does not have length [`outputs`](Observer::outputs).
+    #[inline]
     fn correct(&mut self, y: &[f64]) {
         expect_len("y", y, self.p);
-        gemv_slice(
-            &mut self.innovation,
-            Start::From(y),
-            &self.c,
-            &self.prediction,
-            -1.0,
-        );
-        gemv_slice(
-            &mut self.estimate,
-            Start::From(&self.prediction),
-            &self.gain,
-            &self.innovation,
-            1.0,
-        );
+        let kernel = self.correct_kernel;
+        kernel(self, y);
     }
     /// Eq. (13): $\bar x(k+1) = F \hat x(k) + G u(k)$; the estimate stays $\hat x(k)$
     /// until the next [`correct`](Observer::correct).
     ///
     /// # Panics
     /// When `u` does not have length [`inputs`](Observer::inputs).
+    #[inline]
     fn predict(&mut self, u: &[f64]) {
         expect_len("u", u, self.m);
-        gemv_slice(
-            &mut self.prediction,
-            Start::Zero,
-            &self.f,
-            &self.estimate,
-            1.0,
-        );
-        gemv_slice(&mut self.prediction, Start::Keep, &self.g, u, 1.0);
+        let kernel = self.predict_kernel;
+        kernel(self, u);
+    }
+    /// Eq. (12), $u = u_0 - K \hat x(k)$ and eq. (13) in one kernel (the same bits as the
+    /// three calls).
+    ///
+    /// # Panics
+    /// When `y`, `u0`, `k` or `u` has the wrong length.
+    #[inline]
+    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+        expect_len("y", y, self.p);
+        expect_len("u", u, self.m);
+        expect_len("u0", u0, self.m);
+        expect_len("k", k, self.m * self.n);
+        let kernel = self.feedback_kernel;
+        kernel(self, y, u0, k, u);
     }
     fn estimate(&self) -> &[f64] {
         &self.estimate

@@ -58,6 +58,7 @@
 #![allow(non_snake_case)]
 
 mod check;
+#[macro_use]
 mod dense;
 mod dlqe;
 mod error;

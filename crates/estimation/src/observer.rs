@@ -37,4 +37,30 @@ pub trait Observer {
     fn innovation(&self) -> &[f64];
     /// Restarts from the prediction `x0` (length [`states`](Self::states)).
     fn reset(&mut self, x0: &[f64]);
+
+    /// One sample of the loop closed by the affine state feedback $u = u_0 - K \hat x$:
+    /// [`correct`](Self::correct) with `y`, then $u = u_0 - K \hat x(k)$ with this
+    /// [`estimate`](Self::estimate) written into `u` (length [`inputs`](Self::inputs)),
+    /// then [`predict`](Self::predict) with that `u`. `k` is $K$, `u.len() x states`,
+    /// row-major; `u0` has the length of `u`. Each entry is
+    /// $u_i = (\dots((u_{0,i} - k_{i1} \hat x_1) - k_{i2} \hat x_2) \dots)$, in that order.
+    ///
+    /// The provided method makes exactly these calls. The steady-state observers of this
+    /// crate override it with one fused kernel for small orders that keeps the vectors in
+    /// registers between the three parts (the same operations in the same order, so the
+    /// same bits): the controller's step of `lqg-control` runs through it.
+    ///
+    /// # Panics
+    /// When `y`, `u0`, `k` or `u` has the wrong length.
+    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+        let (n, m) = (self.states(), self.inputs());
+        assert!(
+            u.len() == m && u0.len() == m && k.len() == m * n,
+            "step_feedback: u0 and u need length {m}, k length {}",
+            m * n
+        );
+        self.correct(y);
+        crate::dense::feedback_law_general(u, u0, k, self.estimate());
+        self.predict(u);
+    }
 }

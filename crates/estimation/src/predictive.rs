@@ -1,8 +1,10 @@
 //! The steady-state predictive (one-sample-delayed) observer
 //! $\hat x(k+1) = F \hat x(k) + G u(k) + L (y(k) - C \hat x(k))$.
 
-use crate::dense::{Start, gemv_slice, to_vec};
-use crate::filtering::{expect_len, validate};
+use crate::dense::{
+    Start, feedback_law, feedback_law_general, gemv_acc, gemv_fixed, gemv_slice, load, to_vec,
+};
+use crate::filtering::{FeedbackKernel, Kernel, expect_len, validate};
 use crate::{Dlqe, EstimationError, Observer};
 use faer::MatRef;
 
@@ -22,7 +24,9 @@ use faer::MatRef;
 ///
 /// # Algorithm
 /// Column-major copies of the matrices, plain loops, preallocated buffers: allocation-free
-/// by construction. [`correct`](Observer::correct) only forms the innovation;
+/// by construction. For up to 8 states and up to 3 outputs and inputs the step runs in
+/// copies compiled for those orders, picked in [`new`](Self::new) (same operations, same
+/// bits). [`correct`](Observer::correct) only forms the innovation;
 /// [`predict`](Observer::predict) applies the whole update.
 ///
 /// ```
@@ -53,6 +57,77 @@ pub struct PredictiveObserver {
     estimate: Vec<f64>,
     next: Vec<f64>,
     innovation: Vec<f64>,
+    correct_kernel: Kernel<Self>,
+    predict_kernel: Kernel<Self>,
+    feedback_kernel: FeedbackKernel<Self>,
+}
+
+/// The innovation, the feedback law and the prediction for `N` states, `P` outputs and
+/// `M` inputs in registers: the operations of [`correct_fixed`], [`feedback_law`] and
+/// [`predict_fixed`] in their order, stored once at the end.
+fn feedback_fixed<const N: usize, const P: usize, const M: usize>(
+    o: &mut PredictiveObserver,
+    y: &[f64],
+    u0: &[f64],
+    k: &[f64],
+    u: &mut [f64],
+) {
+    let xhat = load::<N>(&o.estimate);
+    let mut nu = load::<P>(y);
+    gemv_acc::<P, N>(&mut nu, &o.c, &xhat, -1.0);
+    let v = feedback_law::<N, M>(&load::<M>(u0), k, &xhat);
+    let mut next = [0.0; N];
+    gemv_acc::<N, N>(&mut next, &o.f, &xhat, 1.0);
+    gemv_acc::<N, M>(&mut next, &o.g, &v, 1.0);
+    gemv_acc::<N, P>(&mut next, &o.gain, &nu, 1.0);
+    o.innovation[..P].copy_from_slice(&nu);
+    o.next[..N].copy_from_slice(&xhat);
+    o.estimate[..N].copy_from_slice(&next);
+    u[..M].copy_from_slice(&v);
+}
+
+/// [`Observer::step_feedback`], any orders.
+fn feedback_general(o: &mut PredictiveObserver, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+    correct_general(o, y);
+    feedback_law_general(u, u0, k, &o.estimate);
+    predict_general(o, u);
+}
+
+/// $\nu = y - C \hat x$ for `N` states and `P` outputs.
+fn correct_fixed<const N: usize, const P: usize>(o: &mut PredictiveObserver, y: &[f64]) {
+    gemv_fixed::<P, N>(&mut o.innovation, Start::From(y), &o.c, &o.estimate, -1.0);
+}
+
+/// $\nu = y - C \hat x$, any orders.
+fn correct_general(o: &mut PredictiveObserver, y: &[f64]) {
+    gemv_slice(&mut o.innovation, Start::From(y), &o.c, &o.estimate, -1.0);
+}
+
+/// $\hat x^+ = F \hat x + G u + L \nu$ for `N` states and `M` inputs (`P` outputs).
+fn predict_fixed<const N: usize, const M: usize, const P: usize>(
+    o: &mut PredictiveObserver,
+    u: &[f64],
+) {
+    gemv_fixed::<N, N>(&mut o.next, Start::Zero, &o.f, &o.estimate, 1.0);
+    gemv_fixed::<N, M>(&mut o.next, Start::Keep, &o.g, u, 1.0);
+    gemv_fixed::<N, P>(&mut o.next, Start::Keep, &o.gain, &o.innovation, 1.0);
+    std::mem::swap(&mut o.estimate, &mut o.next);
+}
+
+/// The prediction for `N` states and `M` inputs, any number of outputs.
+fn predict_general_outputs<const N: usize, const M: usize>(o: &mut PredictiveObserver, u: &[f64]) {
+    gemv_fixed::<N, N>(&mut o.next, Start::Zero, &o.f, &o.estimate, 1.0);
+    gemv_fixed::<N, M>(&mut o.next, Start::Keep, &o.g, u, 1.0);
+    gemv_slice(&mut o.next, Start::Keep, &o.gain, &o.innovation, 1.0);
+    std::mem::swap(&mut o.estimate, &mut o.next);
+}
+
+/// The prediction, any orders.
+fn predict_general(o: &mut PredictiveObserver, u: &[f64]) {
+    gemv_slice(&mut o.next, Start::Zero, &o.f, &o.estimate, 1.0);
+    gemv_slice(&mut o.next, Start::Keep, &o.g, u, 1.0);
+    gemv_slice(&mut o.next, Start::Keep, &o.gain, &o.innovation, 1.0);
+    std::mem::swap(&mut o.estimate, &mut o.next);
 }
 
 impl PredictiveObserver {
@@ -72,6 +147,19 @@ impl PredictiveObserver {
         x0: &[f64],
     ) -> Result<Self, EstimationError> {
         let s = validate(f, g, c, "l", l, x0)?;
+        let correct_kernel =
+            fixed_kernel!(Kernel<Self>, correct_fixed, s.n, s.p, [1 2 3 4 5 6 7 8], [1 2 3])
+                .unwrap_or(correct_general);
+        let predict_kernel = match s.p {
+            1 => fixed_kernel!(Kernel<Self>, predict_p1, s.n, s.m, [1 2 3 4 5 6 7 8], [0 1 2 3]),
+            2 => fixed_kernel!(Kernel<Self>, predict_p2, s.n, s.m, [1 2 3 4 5 6 7 8], [0 1 2 3]),
+            3 => fixed_kernel!(Kernel<Self>, predict_p3, s.n, s.m, [1 2 3 4 5 6 7 8], [0 1 2 3]),
+            _ => None,
+        }
+        .or(fixed_kernel!(Kernel<Self>, predict_general_outputs, s.n, s.m, [1 2 3 4 5 6 7 8], [0 1 2 3]))
+        .unwrap_or(predict_general);
+        let feedback_kernel = fixed_kernel3!(FeedbackKernel<Self>, feedback_fixed, s.n, s.p, s.m, [1 2 3 4 5 6 7 8], [1 2 3], [1 2 3])
+            .unwrap_or(feedback_general);
         Ok(Self {
             n: s.n,
             m: s.m,
@@ -83,6 +171,9 @@ impl PredictiveObserver {
             estimate: x0.to_vec(),
             next: vec![0.0; s.n],
             innovation: vec![0.0; s.p],
+            correct_kernel,
+            predict_kernel,
+            feedback_kernel,
         })
     }
 
@@ -121,33 +212,36 @@ impl Observer for PredictiveObserver {
     ///
     /// # Panics
     /// When `y` does not have length [`outputs`](Observer::outputs).
+    #[inline]
     fn correct(&mut self, y: &[f64]) {
         expect_len("y", y, self.p);
-        gemv_slice(
-            &mut self.innovation,
-            Start::From(y),
-            &self.c,
-            &self.estimate,
-            -1.0,
-        );
+        let kernel = self.correct_kernel;
+        kernel(self, y);
     }
     /// $\hat x(k+1) = F \hat x(k) + G u(k) + L \nu$ with the innovation of the last
     /// [`correct`](Observer::correct) (zero after [`reset`](Observer::reset)).
     ///
     /// # Panics
     /// When `u` does not have length [`inputs`](Observer::inputs).
+    #[inline]
     fn predict(&mut self, u: &[f64]) {
         expect_len("u", u, self.m);
-        gemv_slice(&mut self.next, Start::Zero, &self.f, &self.estimate, 1.0);
-        gemv_slice(&mut self.next, Start::Keep, &self.g, u, 1.0);
-        gemv_slice(
-            &mut self.next,
-            Start::Keep,
-            &self.gain,
-            &self.innovation,
-            1.0,
-        );
-        std::mem::swap(&mut self.estimate, &mut self.next);
+        let kernel = self.predict_kernel;
+        kernel(self, u);
+    }
+    /// The innovation, $u = u_0 - K \hat x(k \mid k-1)$ and the prediction in one kernel
+    /// (the same bits as the three calls).
+    ///
+    /// # Panics
+    /// When `y`, `u0`, `k` or `u` has the wrong length.
+    #[inline]
+    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+        expect_len("y", y, self.p);
+        expect_len("u", u, self.m);
+        expect_len("u0", u0, self.m);
+        expect_len("k", k, self.m * self.n);
+        let kernel = self.feedback_kernel;
+        kernel(self, y, u0, k, u);
     }
     fn estimate(&self) -> &[f64] {
         &self.estimate
@@ -167,4 +261,16 @@ impl Observer for PredictiveObserver {
         self.estimate.copy_from_slice(x0);
         self.innovation.fill(0.0);
     }
+}
+
+/// [`predict_fixed`] for one, two or three outputs, as a two-parameter kernel for
+/// `fixed_kernel!`.
+fn predict_p1<const N: usize, const M: usize>(o: &mut PredictiveObserver, u: &[f64]) {
+    predict_fixed::<N, M, 1>(o, u)
+}
+fn predict_p2<const N: usize, const M: usize>(o: &mut PredictiveObserver, u: &[f64]) {
+    predict_fixed::<N, M, 2>(o, u)
+}
+fn predict_p3<const N: usize, const M: usize>(o: &mut PredictiveObserver, u: &[f64]) {
+    predict_fixed::<N, M, 3>(o, u)
 }

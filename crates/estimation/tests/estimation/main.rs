@@ -4,4 +4,5 @@ mod common;
 mod dlqe_fixture;
 mod errors;
 mod kalman;
+mod kernels;
 mod observers;

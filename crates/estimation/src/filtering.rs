@@ -43,6 +43,28 @@ pub(crate) type Kernel<T> = fn(&mut T, &[f64]);
 /// The fused kernel of [`Observer::step_feedback`]: `(observer, y, u0, k, u)`.
 pub(crate) type FeedbackKernel<T> = fn(&mut T, &[f64], &[f64], &[f64], &mut [f64]);
 
+/// The panic of a `step_feedback` with a wrong length (out of line: the check is on every
+/// step).
+#[cold]
+#[inline(never)]
+pub(crate) fn feedback_lengths(
+    p: usize,
+    m: usize,
+    mn: usize,
+    y: &[f64],
+    u0: &[f64],
+    k: &[f64],
+    u: &[f64],
+) -> ! {
+    panic!(
+        "step_feedback: expected lengths y {p}, u0 {m}, k {mn}, u {m}; found {}, {}, {}, {}",
+        y.len(),
+        u0.len(),
+        k.len(),
+        u.len()
+    )
+}
+
 /// Panics unless `v` has length `expected`: the per-step contract of [`Observer`].
 #[inline]
 pub(crate) fn expect_len(name: &str, v: &[f64], expected: usize) {
@@ -108,6 +130,8 @@ pub struct FilteringObserver {
     correct_kernel: Kernel<Self>,
     predict_kernel: Kernel<Self>,
     feedback_kernel: FeedbackKernel<Self>,
+    /// `m * n`, the length of the gain of [`Observer::step_feedback`].
+    mn: usize,
 }
 
 /// Eqs. (12), the feedback law and (13) for `N` states, `P` outputs and `M` inputs, in
@@ -217,6 +241,7 @@ impl FilteringObserver {
             correct_kernel,
             predict_kernel,
             feedback_kernel,
+            mn: s.m * s.n,
         })
     }
 
@@ -279,10 +304,9 @@ impl Observer for FilteringObserver {
     /// When `y`, `u0`, `k` or `u` has the wrong length.
     #[inline]
     fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        expect_len("y", y, self.p);
-        expect_len("u", u, self.m);
-        expect_len("u0", u0, self.m);
-        expect_len("k", k, self.m * self.n);
+        if y.len() != self.p || u.len() != self.m || u0.len() != self.m || k.len() != self.mn {
+            feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
+        }
         let kernel = self.feedback_kernel;
         kernel(self, y, u0, k, u);
     }

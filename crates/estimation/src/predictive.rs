@@ -4,7 +4,7 @@
 use crate::dense::{
     Start, feedback_law, feedback_law_general, gemv_acc, gemv_fixed, gemv_slice, load, to_vec,
 };
-use crate::filtering::{FeedbackKernel, Kernel, expect_len, validate};
+use crate::filtering::{FeedbackKernel, Kernel, expect_len, feedback_lengths, validate};
 use crate::{Dlqe, EstimationError, Observer};
 use faer::MatRef;
 
@@ -60,6 +60,8 @@ pub struct PredictiveObserver {
     correct_kernel: Kernel<Self>,
     predict_kernel: Kernel<Self>,
     feedback_kernel: FeedbackKernel<Self>,
+    /// `m * n`, the length of the gain of [`Observer::step_feedback`].
+    mn: usize,
 }
 
 /// The innovation, the feedback law and the prediction for `N` states, `P` outputs and
@@ -174,6 +176,7 @@ impl PredictiveObserver {
             correct_kernel,
             predict_kernel,
             feedback_kernel,
+            mn: s.m * s.n,
         })
     }
 
@@ -236,10 +239,9 @@ impl Observer for PredictiveObserver {
     /// When `y`, `u0`, `k` or `u` has the wrong length.
     #[inline]
     fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        expect_len("y", y, self.p);
-        expect_len("u", u, self.m);
-        expect_len("u0", u0, self.m);
-        expect_len("k", k, self.m * self.n);
+        if y.len() != self.p || u.len() != self.m || u0.len() != self.m || k.len() != self.mn {
+            feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
+        }
         let kernel = self.feedback_kernel;
         kernel(self, y, u0, k, u);
     }

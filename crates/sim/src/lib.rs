@@ -52,7 +52,7 @@ pub use chi2::chi2_quantile;
 pub use error::SimError;
 pub use metrics::{Consistency, Instant, ObserverMetrics, Peak, Rise, RunMetrics, ServoMetrics};
 pub use monte_carlo::{Distribution, Envelope, MonteCarlo, MonteCarloOptions, Signal};
-pub use noise::{GaussianNoise, run_seed, splitmix64};
+pub use noise::{GaussianNoise, fill_standard_normal, run_seed, splitmix64};
 pub use scenario::{
     Breakpoint, ControllerSpec, HelicopterParameters, Method, MetricsSpec, NoiseSpec, ObserverKind,
     ObserverSpec, PlantSpec, ReferenceSpec, Rows, Scenario,

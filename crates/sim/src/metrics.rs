@@ -182,8 +182,16 @@ impl Simulation {
             traj.steps,
             self.dt,
         );
-        let c = self.c();
-        let yt = |k: usize, i: usize| (0..n).map(|j| c[(i, j)] * traj.x[k * n + j]).sum::<f64>();
+        // The noise-free outputs C x(k), each evaluated once (the metrics below read them
+        // up to six times each).
+        let c = &self.c;
+        let mut ys = vec![0.0; s * p];
+        for (yk, xk) in ys.chunks_exact_mut(p).zip(traj.x.chunks_exact(n)) {
+            for (i, yi) in yk.iter_mut().enumerate() {
+                *yi = (0..n).map(|j| c[i + j * p] * xk[j]).sum::<f64>();
+            }
+        }
+        let yt = |k: usize, i: usize| ys[k * p + i];
         let initial = yt(0, out);
         let target = traj.r[(s - 1) * nr];
         let step = target - initial;
@@ -238,22 +246,49 @@ impl Simulation {
         };
         let total_control_effort = traj.u.iter().map(|u| u * u).sum();
         let cost = self.cost_weights.as_ref().map_or(0.0, |(q, r)| {
+            // The deviations of each sample, formed once; the sum in the order k, then
+            // j, then i, over the nonzero weights only while the deviations are finite
+            // (then a zero weight adds an exact zero to a sum that starts at +0: the
+            // same value), over all weights otherwise (0 * inf is NaN).
             let mut v = 0.0;
+            let (mut e, mut w) = (vec![0.0; n], vec![0.0; m]);
+            let nonzero = |a: &[f64], d: usize| -> Vec<(usize, usize, f64)> {
+                (0..d)
+                    .flat_map(|j| (0..d).map(move |i| (i, j)))
+                    .filter(|&(i, j)| a[i + j * d] != 0.0)
+                    .map(|(i, j)| (i, j, a[i + j * d]))
+                    .collect()
+            };
+            let (qn, rn) = (nonzero(q, n), nonzero(r, m));
+            let weigh = |v: &mut f64, e: &[f64], a: &[f64], sparse: &[(usize, usize, f64)]| {
+                if e.iter().all(|x| x.is_finite()) {
+                    for &(i, j, aij) in sparse {
+                        *v += e[i] * aij * e[j];
+                    }
+                } else {
+                    let d = e.len();
+                    for j in 0..d {
+                        for i in 0..d {
+                            *v += e[i] * a[i + j * d] * e[j];
+                        }
+                    }
+                }
+            };
             for k in 0..s {
-                let e = |i: usize| traj.x[k * n + i] - traj.x_ref[k * n + i];
-                for j in 0..n {
-                    let ej = e(j);
-                    for i in 0..n {
-                        v += e(i) * q[i + j * n] * ej;
-                    }
+                for (ei, (x, xr)) in e
+                    .iter_mut()
+                    .zip(traj.x[k * n..(k + 1) * n].iter().zip(&traj.x_ref[k * n..]))
+                {
+                    *ei = x - xr;
                 }
-                let w = |i: usize| traj.u[k * m + i] - traj.u_ref[k * m + i];
-                for j in 0..m {
-                    let wj = w(j);
-                    for i in 0..m {
-                        v += w(i) * r[i + j * m] * wj;
-                    }
+                weigh(&mut v, &e, q, &qn);
+                for (wi, (u, ur)) in w
+                    .iter_mut()
+                    .zip(traj.u[k * m..(k + 1) * m].iter().zip(&traj.u_ref[k * m..]))
+                {
+                    *wi = u - ur;
                 }
+                weigh(&mut v, &w, r, &rn);
             }
             v
         });

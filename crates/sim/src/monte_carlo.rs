@@ -165,18 +165,43 @@ pub struct MonteCarlo {
 /// number of threads.
 const CHUNK: usize = 32;
 
-/// Percentile with linear interpolation between order statistics (NumPy's default),
-/// reordering `v`; `v` non-empty, no NaN.
-fn percentile(v: &mut [f64], q: f64) -> f64 {
-    let pos = q * (v.len() - 1) as f64;
-    let lo = pos.floor() as usize;
-    let frac = pos - lo as f64;
-    let (_, &mut a, right) = v.select_nth_unstable_by(lo, f64::total_cmp);
-    if frac == 0.0 || right.is_empty() {
-        return a;
-    }
-    let b = right.iter().copied().fold(f64::INFINITY, f64::min);
-    a + frac * (b - a)
+/// The 5, 50 and 95 % percentiles of `v` with linear interpolation between order
+/// statistics (NumPy's default), reordering `v`; `v` non-empty, no NaN.
+///
+/// One selection of the median over all of `v`, then the 5 % one among the values below
+/// it and the 95 % one among those above: about half the work of three selections over
+/// all of `v`, and the same order statistics, so the same values.
+fn percentiles_5_50_95(v: &mut [f64]) -> (f64, f64, f64) {
+    let last = (v.len() - 1) as f64;
+    let at = |q: f64| {
+        let pos = q * last;
+        let lo = pos.floor() as usize;
+        (lo, pos - lo as f64)
+    };
+    let min = |s: &[f64]| s.iter().copied().fold(f64::INFINITY, f64::min);
+    let lerp = |a: f64, frac: f64, next: Option<f64>| match next {
+        Some(b) if frac != 0.0 => a + frac * (b - a),
+        _ => a,
+    };
+    let ((l05, f05), (l50, f50), (l95, f95)) = (at(0.05), at(0.5), at(0.95));
+    let (below, &mut median, above) = v.select_nth_unstable_by(l50, f64::total_cmp);
+    // The order statistic after the median.
+    let after_median = (!above.is_empty()).then(|| min(above));
+    let p50 = lerp(median, f50, after_median);
+    let p05 = if l05 == l50 {
+        lerp(median, f05, after_median)
+    } else {
+        let (_, &mut a, rest) = below.select_nth_unstable_by(l05, f64::total_cmp);
+        let next = if rest.is_empty() { median } else { min(rest) };
+        lerp(a, f05, Some(next))
+    };
+    let p95 = if l95 == l50 {
+        lerp(median, f95, after_median)
+    } else {
+        let (_, &mut a, rest) = above.select_nth_unstable_by(l95 - l50 - 1, f64::total_cmp);
+        lerp(a, f95, (!rest.is_empty()).then(|| min(rest)))
+    };
+    (p05, p50, p95)
 }
 
 fn distribution(mut v: Vec<f64>) -> Distribution {
@@ -340,7 +365,9 @@ impl Simulation {
                 (data, values)
             })
             .collect();
+        // The NEES and NIS columns (the last two) need only their means.
         let envelope_of = |ci: usize| {
+            let percentiles = ci + 2 < ncols;
             let mut buf = Vec::with_capacity(runs);
             let mut out = (
                 vec![0.0; steps],
@@ -361,15 +388,16 @@ impl Simulation {
                     sum += *b;
                 }
                 out.0[k] = sum / runs as f64;
+                if !percentiles {
+                    continue;
+                }
                 buf.retain(|v| !v.is_nan());
                 if buf.is_empty() {
                     out.1[k] = f64::NAN;
                     out.2[k] = f64::NAN;
                     out.3[k] = f64::NAN;
                 } else {
-                    out.2[k] = percentile(&mut buf, 0.5);
-                    out.1[k] = percentile(&mut buf, 0.05);
-                    out.3[k] = percentile(&mut buf, 0.95);
+                    (out.1[k], out.2[k], out.3[k]) = percentiles_5_50_95(&mut buf);
                 }
             }
             out
@@ -417,5 +445,46 @@ impl Simulation {
             mean_nees: nees_env.0,
             mean_nis: nis_env.0,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percentiles_5_50_95;
+
+    /// NumPy's linear percentile from a fully sorted copy: the reference.
+    fn sorted_percentile(v: &[f64], q: f64) -> f64 {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let pos = q * (s.len() - 1) as f64;
+        let lo = pos.floor() as usize;
+        let frac = pos - lo as f64;
+        if frac == 0.0 || lo + 1 == s.len() {
+            s[lo]
+        } else {
+            s[lo] + frac * (s[lo + 1] - s[lo])
+        }
+    }
+
+    #[test]
+    fn percentiles_match_a_full_sort_bit_for_bit() {
+        // Seeded LCG values with many ties (rounded to a coarse grid), every length from
+        // 1 to 300 and the Monte Carlo's 10 000.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 40) % 50) as f64 * 0.25 - 3.0
+        };
+        for len in (1..=300).chain([10_000]) {
+            let v: Vec<f64> = (0..len).map(|_| next()).collect();
+            let mut w = v.clone();
+            let (p05, p50, p95) = percentiles_5_50_95(&mut w);
+            for (q, got) in [(0.05, p05), (0.5, p50), (0.95, p95)] {
+                let want = sorted_percentile(&v, q);
+                assert_eq!(got.to_bits(), want.to_bits(), "len {len}, q {q}");
+            }
+        }
     }
 }

@@ -31,6 +31,10 @@ pub struct GaussianNoise {
     rank: usize,
     /// `dim x rank`, column-major.
     factor: Vec<f64>,
+    /// For a diagonal covariance, the row and the value of the one nonzero entry of each
+    /// column of `factor` (then [`add_transformed`](Self::add_transformed) touches only
+    /// those).
+    diagonal: Option<(Vec<usize>, Vec<f64>)>,
 }
 
 impl GaussianNoise {
@@ -76,6 +80,7 @@ impl GaussianNoise {
         let diagonal = (0..n).all(|j| (0..n).all(|i| i == j || cov[(i, j)] == 0.0));
         let mut factor = Vec::new();
         let mut rank = 0;
+        let (mut diagonal_rows, mut diagonal_values) = (Vec::new(), Vec::new());
         if diagonal {
             for j in 0..n {
                 let v = cov[(j, j)];
@@ -89,6 +94,8 @@ impl GaussianNoise {
                     let mut col = vec![0.0; n];
                     col[j] = v.sqrt();
                     factor.extend_from_slice(&col);
+                    diagonal_rows.push(j);
+                    diagonal_values.push(col[j]);
                     rank += 1;
                 }
             }
@@ -120,6 +127,7 @@ impl GaussianNoise {
             dim: n,
             rank,
             factor,
+            diagonal: diagonal.then_some((diagonal_rows, diagonal_values)),
         })
     }
 
@@ -152,6 +160,58 @@ impl GaussianNoise {
                 *o += l * z;
             }
         }
+    }
+
+    /// Adds $L z$ to `out` (length [`dim`](Self::dim)) for given standard normals `z`
+    /// (length [`rank`](Self::rank)), column by column as
+    /// [`add_sample`](Self::add_sample): `add_sample` is this with `z` drawn by
+    /// [`fill_standard_normal`]. For a diagonal covariance only the nonzero entry of each
+    /// column is added (the others add $\pm 0$: the same values). Allocation-free.
+    ///
+    /// # Panics
+    /// When `out` or `z` has the wrong length (a programming error).
+    #[inline]
+    pub fn add_transformed(&self, z: &[f64], out: &mut [f64]) {
+        assert!(
+            out.len() == self.dim && z.len() == self.rank,
+            "out or z: wrong length"
+        );
+        match &self.diagonal {
+            Some((rows, values)) => {
+                for ((&i, &l), &z) in rows.iter().zip(values).zip(z) {
+                    out[i] += l * z;
+                }
+            }
+            None => {
+                for (col, &z) in self.factor.chunks_exact(self.dim).zip(z) {
+                    for (o, l) in out.iter_mut().zip(col) {
+                        *o += l * z;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Fills `z` with independent standard normals from `rng`, in order: the same stream as
+/// `z.len()` calls of `rng.sample(StandardNormal)`.
+///
+/// # Sampler (measured)
+/// rand_distr's [`StandardNormal`] for `f64`, the ziggurat of Marsaglia & Tsang (2000),
+/// drawing one `u64` per sample in 98.8 % of the cases. Measured on this machine
+/// (callgrind instructions a draw in a loop; criterion `noise/*` medians): the f64
+/// ziggurat 74 instructions, 3.6 ns; the f32 ziggurat (`StandardNormal` for `f32`)
+/// the same code and 74 instructions, 3.65 ns, and it would round the noise to 24 bits;
+/// `Normal::new(0, 1)` the ziggurat plus a multiply-add, 3.76 ns; the raw
+/// Xoshiro256++ `u64` alone 32 instructions, 0.94 ns. The f64 ziggurat is exact to the
+/// last bit of its tables, and no other rand_distr sampler is cheaper. What batching
+/// buys is not a cheaper sample but a tight loop with nothing else in flight: the
+/// closed loop draws the normals of a block of samples here, before the steps that
+/// use them, in the order the steps would have drawn them.
+#[inline]
+pub fn fill_standard_normal(rng: &mut Xoshiro256PlusPlus, z: &mut [f64]) {
+    for zi in z {
+        *zi = rng.sample(StandardNormal);
     }
 }
 

@@ -3,7 +3,7 @@
 //! trajectory.
 
 use crate::build::cholesky_into;
-use crate::noise::GaussianNoise;
+use crate::noise::{GaussianNoise, fill_standard_normal};
 use crate::scenario::{MetricsSpec, ObserverKind};
 use faer::{Mat, MatRef};
 use lqg_control::{FiniteHorizonTracking, Lqg};
@@ -47,6 +47,10 @@ impl Observer for AnyObserver {
     fn predict(&mut self, u: &[f64]) {
         dispatch!(self, o => o.predict(u))
     }
+    #[inline]
+    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+        dispatch!(self, o => o.step_feedback(y, u0, k, u))
+    }
     fn estimate(&self) -> &[f64] {
         dispatch!(self, o => o.estimate())
     }
@@ -76,6 +80,9 @@ pub(crate) enum Law {
 
 /// The mutable controller state of one run.
 #[derive(Clone, Debug)]
+// One per workspace, built once and never moved in the loop: boxing the larger variant
+// would only add an indirection to every step.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum LoopState {
     Servo(Lqg<AnyObserver>),
     Direct(AnyObserver),
@@ -147,6 +154,8 @@ pub struct Workspace {
     e: Vec<f64>,
     chol: Vec<f64>,
     w: Vec<f64>,
+    /// The standard normals of one block of samples (`NOISE_BLOCK` samples).
+    z: Vec<f64>,
 }
 
 /// Everything recorded in one run, per sample $k = 0, \dots, N - 1$ ($t = k h$): the state
@@ -234,6 +243,59 @@ impl Trajectory {
     /// NIS $\nu^T S^{-1} \nu$ per sample, with the observer's innovation covariance $S$.
     pub fn nis(&self) -> &[f64] {
         &self.nis
+    }
+}
+
+/// Samples a run draws its normals for at a time (`Workspace::z` holds one block).
+const NOISE_BLOCK: usize = 32;
+
+/// The orders `(n, p, m)` of the loop: compile-time constants ([`Fixed`]) or runtime
+/// values ([`Dynamic`]), so that one loop body serves both.
+trait Dims: Copy {
+    fn n(self) -> usize;
+    fn p(self) -> usize;
+    fn m(self) -> usize;
+}
+
+/// Orders known at compile time.
+#[derive(Clone, Copy)]
+struct Fixed<const N: usize, const P: usize, const M: usize>;
+
+impl<const N: usize, const P: usize, const M: usize> Dims for Fixed<N, P, M> {
+    #[inline(always)]
+    fn n(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn p(self) -> usize {
+        P
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        M
+    }
+}
+
+/// Orders known at run time.
+#[derive(Clone, Copy)]
+struct Dynamic {
+    n: usize,
+    p: usize,
+    m: usize,
+}
+
+impl Dims for Dynamic {
+    #[inline(always)]
+    fn n(self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn p(self) -> usize {
+        self.p
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        self.m
     }
 }
 
@@ -327,6 +389,7 @@ impl Simulation {
             e: vec![0.0; self.n.max(self.p)],
             chol: vec![0.0; self.n * self.n],
             w: vec![0.0; self.p],
+            z: vec![0.0; NOISE_BLOCK * (self.measurement.rank() + self.process.rank())],
         }
     }
 
@@ -406,46 +469,92 @@ impl Simulation {
         traj.x_ref.copy_from_slice(&self.x_ref);
         traj.u_ref.copy_from_slice(&self.u_ref);
         traj.r.copy_from_slice(&self.reference);
+        // One dispatch a run on the orders: the loop below compiled for the paper's
+        // (4, 2, 1) and other small plants unrolls its products and folds its slice
+        // checks; the same code with runtime orders runs the others (same operations).
+        match (n, p, m) {
+            (4, 2, 1) => self.run_loop(Fixed::<4, 2, 1>, &mut rng, ws, traj),
+            (2, 1, 1) => self.run_loop(Fixed::<2, 1, 1>, &mut rng, ws, traj),
+            (3, 1, 1) => self.run_loop(Fixed::<3, 1, 1>, &mut rng, ws, traj),
+            (4, 1, 1) => self.run_loop(Fixed::<4, 1, 1>, &mut rng, ws, traj),
+            _ => self.run_loop(Dynamic { n, p, m }, &mut rng, ws, traj),
+        }
+    }
+
+    /// The loop of [`run_into`](Self::run_into) for the orders `d`.
+    #[inline(always)]
+    fn run_loop<D: Dims>(
+        &self,
+        d: D,
+        rng: &mut Xoshiro256PlusPlus,
+        ws: &mut Workspace,
+        traj: &mut Trajectory,
+    ) {
+        let (n, m, p) = (d.n(), d.m(), d.p());
         let nr = self.tracked.len();
+        let (rw, rv) = (self.measurement.rank(), self.process.rank());
+        let per_step = rw + rv;
+        let (f, g, c, dm) = (
+            &self.f[..n * n],
+            &self.g[..n * m],
+            &self.c[..p * n],
+            &self.d[..p * m],
+        );
+        let mut zs: &[f64] = &[];
         for k in 0..self.horizon {
+            // The normals of the next block of samples, in the order the samples use
+            // them: w(k) then v(k), sample after sample.
+            if zs.len() < per_step {
+                let block = (self.horizon - k).min(NOISE_BLOCK) * per_step;
+                fill_standard_normal(rng, &mut ws.z[..block]);
+                zs = &ws.z[..block];
+            }
+            let (zw, rest) = zs.split_at(rw);
+            let (zv, rest) = rest.split_at(rv);
+            zs = rest;
+            let x = &ws.x[..n];
+            let u = &mut ws.u[..m];
             // Open-loop input is known before the measurement (for D u).
             if let Law::OpenLoop { inputs } = &self.law {
-                ws.u.copy_from_slice(&inputs[k * m..(k + 1) * m]);
+                u.copy_from_slice(&inputs[k * m..(k + 1) * m]);
             }
             // 1. y = C x + D u + w.
+            let y = &mut ws.y[..p];
             for i in 0..p {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += self.c[i + j * p] * ws.x[j];
+                    s += c[i + j * p] * x[j];
                 }
-                ws.y[i] = s;
+                y[i] = s;
             }
-            ws.w.fill(0.0);
-            self.measurement.add_sample(&mut rng, &mut ws.w);
+            let w = &mut ws.w[..p];
+            w.fill(0.0);
+            self.measurement.add_transformed(zw, w);
+            let y_obs = &mut ws.y_obs[..p];
             for i in 0..p {
                 let mut du = 0.0;
                 if self.open_loop {
                     for j in 0..m {
-                        du += self.d[i + j * p] * ws.u[j];
+                        du += dm[i + j * p] * u[j];
                     }
                 }
-                ws.y_obs[i] = ws.y[i] + ws.w[i];
-                ws.y[i] += du + ws.w[i];
+                y_obs[i] = y[i] + w[i];
+                y[i] += du + w[i];
             }
             // 2. Observer and control law.
             let xbar = &mut traj.x_bar[k * n..(k + 1) * n];
-            xbar.copy_from_slice(ws.state.observer().prediction());
+            xbar.copy_from_slice(&ws.state.observer().prediction()[..n]);
             match &mut ws.state {
                 LoopState::Servo(lqg) => {
-                    let u = lqg.step(&ws.y_obs, &self.reference[k * nr..(k + 1) * nr]);
-                    ws.u.copy_from_slice(u);
+                    let step = lqg.step(y_obs, &self.reference[k * nr..(k + 1) * nr]);
+                    u.copy_from_slice(&step[..m]);
                 }
                 LoopState::Direct(obs) => {
-                    obs.correct(&ws.y_obs);
+                    obs.correct(y_obs);
                     if let Law::FiniteHorizon(fh) = &self.law {
-                        fh.input(k, obs.estimate(), &mut ws.u);
+                        fh.input(k, obs.estimate(), u);
                     }
-                    obs.predict(&ws.u);
+                    obs.predict(u);
                 }
             }
             let obs = ws.state.observer();
@@ -453,21 +562,23 @@ impl Simulation {
             if self.kind == ObserverKind::Predictive {
                 xhat.copy_from_slice(xbar);
             } else {
-                xhat.copy_from_slice(obs.estimate());
+                xhat.copy_from_slice(&obs.estimate()[..n]);
             }
-            traj.innovation[k * p..(k + 1) * p].copy_from_slice(obs.innovation());
-            traj.x[k * n..(k + 1) * n].copy_from_slice(&ws.x);
-            traj.y[k * p..(k + 1) * p].copy_from_slice(&ws.y);
-            traj.u[k * m..(k + 1) * m].copy_from_slice(&ws.u);
+            let innovation = &obs.innovation()[..p];
+            traj.innovation[k * p..(k + 1) * p].copy_from_slice(innovation);
+            traj.x[k * n..(k + 1) * n].copy_from_slice(x);
+            traj.y[k * p..(k + 1) * p].copy_from_slice(y);
+            traj.u[k * m..(k + 1) * m].copy_from_slice(u);
             // NEES and NIS against the observer's own covariances.
+            let e = &mut ws.e[..n.max(p)];
             for i in 0..n {
-                ws.e[i] = ws.x[i] - xhat[i];
+                e[i] = x[i] - xhat[i];
             }
             let (nees, nis) = match obs {
                 AnyObserver::Kalman(kf) => {
                     let nees = if cholesky_into(&mut ws.chol, kf.covariance_a_posteriori()) {
                         invert_diagonal(&mut ws.chol, n);
-                        forward_norm2(&ws.chol, &mut ws.e[..n])
+                        forward_norm2(&ws.chol, &mut e[..n])
                     } else {
                         f64::NAN
                     };
@@ -477,11 +588,11 @@ impl Simulation {
                     let nees = self
                         .est_chol
                         .as_ref()
-                        .map_or(f64::NAN, |l| forward_norm2(l, &mut ws.e[..n]));
+                        .map_or(f64::NAN, |l| forward_norm2(&l[..n * n], &mut e[..n]));
                     let nis = match &self.innov_chol {
                         Some(l) => {
-                            ws.e[..p].copy_from_slice(obs.innovation());
-                            forward_norm2(l, &mut ws.e[..p])
+                            e[..p].copy_from_slice(innovation);
+                            forward_norm2(&l[..p * p], &mut e[..p])
                         }
                         None => f64::NAN,
                     };
@@ -491,17 +602,18 @@ impl Simulation {
             traj.nees[k] = nees;
             traj.nis[k] = nis;
             // 3. x(k+1) = F x + G u + v.
+            let x_next = &mut ws.x_next[..n];
             for i in 0..n {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += self.f[i + j * n] * ws.x[j];
+                    s += f[i + j * n] * x[j];
                 }
                 for j in 0..m {
-                    s += self.g[i + j * n] * ws.u[j];
+                    s += g[i + j * n] * u[j];
                 }
-                ws.x_next[i] = s;
+                x_next[i] = s;
             }
-            self.process.add_sample(&mut rng, &mut ws.x_next);
+            self.process.add_transformed(zv, x_next);
             std::mem::swap(&mut ws.x, &mut ws.x_next);
         }
     }

@@ -143,22 +143,31 @@ pub fn dlqe(
         check::finite("n", n)?;
     }
 
-    // Dual DARE data.
-    let at = a.transpose().to_owned();
-    let ct = c.transpose().to_owned();
-    let mut gqg = match g {
-        Some(g) => g * q * g.transpose(),
-        None => q.to_owned(),
+    // Dual DARE data. The transposes are views (the DARE copies its inputs); an identity
+    // g (the paper's eq. 15) gives G Q G' = Q exactly, without the two products.
+    let at = a.transpose();
+    let ct = c.transpose();
+    // A q that symmetrizing would not change is passed as it is.
+    let gqg = match g {
+        Some(g) if !is_identity(g) => Some(g * q * g.transpose()),
+        _ if !symmetrize_keeps(q) => Some(q.to_owned()),
+        _ => None,
     };
-    lqg_linalg::symmetrize(gqg.as_mut())?;
+    let gqg = match gqg {
+        Some(mut m) => {
+            lqg_linalg::symmetrize(m.as_mut())?;
+            Some(m)
+        }
+        None => None,
+    };
     let gn = n.map(|n| match g {
         Some(g) => g * n,
         None => n.to_owned(),
     });
     let sol = dare(
-        at.as_ref(),
-        ct.as_ref(),
-        gqg.as_ref(),
+        at,
+        ct,
+        gqg.as_ref().map_or(q, |m| m.as_ref()),
         r,
         gn.as_ref().map(|m| m.as_ref()),
         &DareParams::default(),
@@ -216,6 +225,24 @@ pub fn dlqe(
 }
 
 /// Translates the control-side diagnosis of the dual DARE into filtering terms.
+/// Whether `g` is the identity matrix, exactly.
+fn is_identity(g: MatRef<'_, f64>) -> bool {
+    g.nrows() == g.ncols()
+        && (0..g.ncols())
+            .all(|j| (0..g.nrows()).all(|i| g[(i, j)] == if i == j { 1.0 } else { 0.0 }))
+}
+
+/// Whether [`lqg_linalg::symmetrize`] leaves the square `a` as it is: every
+/// $(a_{ij} + a_{ji}) / 2$ equals $a_{ij}$ and $a_{ji}$.
+fn symmetrize_keeps(a: MatRef<'_, f64>) -> bool {
+    (0..a.ncols()).all(|j| {
+        (j + 1..a.nrows()).all(|i| {
+            let v = 0.5 * (a[(i, j)] + a[(j, i)]);
+            v.to_bits() == a[(i, j)].to_bits() && v.to_bits() == a[(j, i)].to_bits()
+        })
+    })
+}
+
 fn translate(e: LinalgError) -> EstimationError {
     match e {
         LinalgError::NoStabilizingSolution { eigenvalue, reason }

@@ -182,17 +182,21 @@ impl Simulation {
             traj.steps,
             self.dt,
         );
-        // The noise-free outputs C x(k), each evaluated once (the metrics below read them
-        // up to six times each).
+        // The noise-free outputs C x(k), each evaluated once and stored by output
+        // (`ys[i * s + k]`): the scans below read contiguous columns.
         let c = &self.c;
         let mut ys = vec![0.0; s * p];
-        for (yk, xk) in ys.chunks_exact_mut(p).zip(traj.x.chunks_exact(n)) {
-            for (i, yi) in yk.iter_mut().enumerate() {
-                *yi = (0..n).map(|j| c[i + j * p] * xk[j]).sum::<f64>();
+        for (k, xk) in traj.x.chunks_exact(n).enumerate() {
+            for i in 0..p {
+                ys[i * s + k] = xk
+                    .iter()
+                    .enumerate()
+                    .map(|(j, x)| c[i + j * p] * x)
+                    .sum::<f64>();
             }
         }
-        let yt = |k: usize, i: usize| ys[k * p + i];
-        let initial = yt(0, out);
+        let yo = &ys[out * s..(out + 1) * s];
+        let initial = yo[0];
         let target = traj.r[(s - 1) * nr];
         let step = target - initial;
         let dir = if step >= 0.0 { 1.0 } else { -1.0 };
@@ -201,9 +205,9 @@ impl Simulation {
             t: k as f64 * dt,
         };
         let rise = if step != 0.0 {
-            let progress = |k: usize| (yt(k, out) - initial) / step;
-            let k10 = (0..s).find(|&k| progress(k) >= 0.1);
-            let k90 = (0..s).find(|&k| progress(k) >= 0.9);
+            let progress = |y: f64| (y - initial) / step;
+            let k10 = yo.iter().position(|&y| progress(y) >= 0.1);
+            let k90 = yo.iter().position(|&y| progress(y) >= 0.9);
             match (k10, k90) {
                 (Some(a), Some(b)) => Some(Rise {
                     from: inst(a),
@@ -216,24 +220,25 @@ impl Simulation {
             None
         };
         let band = self.metrics.settling_band * step.abs();
-        let inside = |k: usize| (yt(k, out) - target).abs() <= band;
-        let settling = if inside(s - 1) {
-            let mut k = s - 1;
-            while k > 0 && inside(k - 1) {
-                k -= 1;
-            }
-            Some(inst(k))
+        let inside = |y: f64| (y - target).abs() <= band;
+        let settling = if inside(yo[s - 1]) {
+            // The first sample of the run of samples inside the band that ends the run.
+            let outside = yo.iter().rposition(|&y| !inside(y));
+            Some(inst(outside.map_or(0, |k| k + 1)))
         } else {
             None
         };
         let overshoot_percent = if step != 0.0 {
-            (0..s)
-                .map(|k| (yt(k, out) - target) * dir / step.abs() * 100.0)
+            yo.iter()
+                .map(|&y| (y - target) * dir / step.abs() * 100.0)
                 .fold(0.0f64, f64::max)
         } else {
             0.0
         };
-        let output_peaks = (0..p).map(|i| peak((0..s).map(|k| yt(k, i)), dt)).collect();
+        let output_peaks = ys
+            .chunks_exact(s)
+            .map(|col| peak(col.iter().copied(), dt))
+            .collect();
         let peak_control = {
             let mut best = peak((0..s).map(|k| traj.u[k * m]), dt);
             for i in 1..m {
@@ -261,7 +266,11 @@ impl Simulation {
             };
             let (qn, rn) = (nonzero(q, n), nonzero(r, m));
             let weigh = |v: &mut f64, e: &[f64], a: &[f64], sparse: &[(usize, usize, f64)]| {
-                if e.iter().all(|x| x.is_finite()) {
+                let mut finite = true;
+                for x in e {
+                    finite &= x.is_finite();
+                }
+                if finite {
                     for &(i, j, aij) in sparse {
                         *v += e[i] * aij * e[j];
                     }
@@ -274,19 +283,17 @@ impl Simulation {
                     }
                 }
             };
+            let (x, xr) = (&traj.x[..s * n], &traj.x_ref[..s * n]);
+            let (u, ur) = (&traj.u[..s * m], &traj.u_ref[..s * m]);
             for k in 0..s {
-                for (ei, (x, xr)) in e
-                    .iter_mut()
-                    .zip(traj.x[k * n..(k + 1) * n].iter().zip(&traj.x_ref[k * n..]))
-                {
-                    *ei = x - xr;
+                let (xk, xrk) = (&x[k * n..(k + 1) * n], &xr[k * n..(k + 1) * n]);
+                for i in 0..n {
+                    e[i] = xk[i] - xrk[i];
                 }
                 weigh(&mut v, &e, q, &qn);
-                for (wi, (u, ur)) in w
-                    .iter_mut()
-                    .zip(traj.u[k * m..(k + 1) * m].iter().zip(&traj.u_ref[k * m..]))
-                {
-                    *wi = u - ur;
+                let (uk, urk) = (&u[k * m..(k + 1) * m], &ur[k * m..(k + 1) * m]);
+                for i in 0..m {
+                    w[i] = uk[i] - urk[i];
                 }
                 weigh(&mut v, &w, r, &rn);
             }

@@ -152,3 +152,70 @@ fn outputs() {
     let s = Scenario::builtin("paper-observer").unwrap();
     assert_eq!(Scenario::from_json(&s.to_json()).unwrap(), s);
 }
+
+/// The servo metrics of noisy runs against the definitions evaluated directly, sample by
+/// sample, from the recorded trajectory (the single-pass evaluation must give the same
+/// values, bit for bit): rise, settling, overshoot, output and input peaks, effort and
+/// the realised cost with the scenario's Q1 = I4, Q2 = 0.2.
+#[test]
+fn servo_metrics_match_their_definitions_on_noisy_runs() {
+    let mut scenario = Scenario::builtin("paper-servo").unwrap();
+    scenario.horizon = 100;
+    let sim = scenario.build().unwrap();
+    let c = sim.c();
+    let (n, _, p) = sim.dims();
+    for seed in [1, 2, 3, 99] {
+        let t = sim.run(seed);
+        let m = sim.metrics(&t).servo.unwrap();
+        let s = t.steps();
+        let y = |k: usize, i: usize| (0..n).map(|j| c[(i, j)] * t.x_at(k)[j]).sum::<f64>();
+        let (initial, target) = (y(0, 1), t.r_at(s - 1)[0]);
+        let step = target - initial;
+        let first = |q: f64| (0..s).find(|&k| (y(k, 1) - initial) / step >= q);
+        let (k10, k90) = (first(0.1).unwrap(), first(0.9).unwrap());
+        let rise = m.rise.unwrap();
+        assert_eq!((rise.from.k, rise.to.k), (k10, k90), "seed {seed}");
+        assert_eq!(
+            rise.seconds.to_bits(),
+            ((k90 - k10) as f64 * t.dt()).to_bits()
+        );
+        let inside = |k: usize| (y(k, 1) - target).abs() <= 0.02 * step.abs();
+        let settled = (0..s).find(|&k| (k..s).all(inside));
+        assert_eq!(m.settling.map(|i| i.k), settled, "seed {seed}");
+        let over = (0..s)
+            .map(|k| (y(k, 1) - target) * step.signum() / step.abs() * 100.0)
+            .fold(0.0f64, f64::max);
+        assert_eq!(m.overshoot_percent.to_bits(), over.to_bits(), "seed {seed}");
+        for i in 0..p {
+            let k = (0..s).fold(0, |b, k| if y(k, i).abs() > y(b, i).abs() { k } else { b });
+            assert_eq!(m.output_peaks[i].at.k, k, "seed {seed} output {i}");
+            assert_eq!(m.output_peaks[i].value.to_bits(), y(k, i).to_bits());
+        }
+        let u = t.u();
+        let ku = (0..s).fold(0, |b, k| if u[k].abs() > u[b].abs() { k } else { b });
+        assert_eq!(
+            m.peak_control.value.to_bits(),
+            u[ku].to_bits(),
+            "seed {seed}"
+        );
+        let effort: f64 = u.iter().map(|v| v * v).sum();
+        assert_eq!(m.total_control_effort.to_bits(), effort.to_bits());
+        let mut cost = 0.0;
+        for k in 0..s {
+            let e = |i: usize| t.x_at(k)[i] - t.x_ref_at(k)[i];
+            for j in 0..n {
+                for i in 0..n {
+                    cost += e(i) * if i == j { 1.0 } else { 0.0 } * e(j);
+                }
+            }
+            let w = t.u_at(k)[0] - t.u_ref_at(k)[0];
+            cost += w * 0.2 * w;
+        }
+        assert_eq!(
+            m.cost.to_bits(),
+            cost.to_bits(),
+            "seed {seed}: {} vs {cost}",
+            m.cost
+        );
+    }
+}

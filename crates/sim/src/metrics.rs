@@ -140,25 +140,23 @@ impl Consistency {
     }
 }
 
-fn peak(values: impl Iterator<Item = f64>, dt: f64) -> Peak {
-    let mut best = Peak {
-        value: 0.0,
-        at: Instant { k: 0, t: 0.0 },
-    };
-    let mut first = true;
-    for (k, v) in values.enumerate() {
-        if first || v.abs() > best.value.abs() {
-            best = Peak {
-                value: v,
-                at: Instant {
-                    k,
-                    t: k as f64 * dt,
-                },
-            };
-            first = false;
+/// The first entry of largest magnitude of `values[offset + stride * k]`, `k < len`.
+fn peak(values: &[f64], offset: usize, stride: usize, len: usize, dt: f64) -> Peak {
+    let v = |k: usize| values[offset + stride * k];
+    let (mut best, mut top) = (0, v(0).abs());
+    for k in 1..len {
+        let a = v(k).abs();
+        if a > top {
+            (best, top) = (k, a);
         }
     }
-    best
+    Peak {
+        value: v(best),
+        at: Instant {
+            k: best,
+            t: best as f64 * dt,
+        },
+    }
 }
 
 impl Simulation {
@@ -237,12 +235,12 @@ impl Simulation {
         };
         let output_peaks = ys
             .chunks_exact(s)
-            .map(|col| peak(col.iter().copied(), dt))
+            .map(|col| peak(col, 0, 1, s, dt))
             .collect();
         let peak_control = {
-            let mut best = peak((0..s).map(|k| traj.u[k * m]), dt);
+            let mut best = peak(&traj.u, 0, m, s, dt);
             for i in 1..m {
-                let pk = peak((0..s).map(|k| traj.u[k * m + i]), dt);
+                let pk = peak(&traj.u, i, m, s, dt);
                 if pk.value.abs() > best.value.abs() {
                     best = pk;
                 }

@@ -304,7 +304,10 @@ impl Observer for FilteringObserver {
     /// When `y`, `u0`, `k` or `u` has the wrong length.
     #[inline]
     fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        if y.len() != self.p || u.len() != self.m || u0.len() != self.m || k.len() != self.mn {
+        // One test for the four lengths (nonzero when any differs).
+        let wrong =
+            (y.len() ^ self.p) | (u.len() ^ self.m) | (u0.len() ^ self.m) | (k.len() ^ self.mn);
+        if wrong != 0 {
             feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
         }
         let kernel = self.feedback_kernel;

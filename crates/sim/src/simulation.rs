@@ -49,7 +49,17 @@ impl Observer for AnyObserver {
     }
     #[inline]
     fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        dispatch!(self, o => o.step_feedback(y, u0, k, u))
+        // The Kalman filter's step out of line: inlined, its register needs made the
+        // dispatch of the other two save and restore six registers every step.
+        #[inline(never)]
+        fn kalman(o: &mut KalmanFilter, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+            o.step_feedback(y, u0, k, u)
+        }
+        match self {
+            AnyObserver::Filtering(o) => o.step_feedback(y, u0, k, u),
+            AnyObserver::Predictive(o) => o.step_feedback(y, u0, k, u),
+            AnyObserver::Kalman(o) => kalman(o, y, u0, k, u),
+        }
     }
     fn estimate(&self) -> &[f64] {
         dispatch!(self, o => o.estimate())

@@ -203,11 +203,16 @@ impl GaussianNoise {
 /// ziggurat 74 instructions, 3.6 ns; the f32 ziggurat (`StandardNormal` for `f32`)
 /// the same code and 74 instructions, 3.65 ns, and it would round the noise to 24 bits;
 /// `Normal::new(0, 1)` the ziggurat plus a multiply-add, 3.76 ns; the raw
-/// Xoshiro256++ `u64` alone 32 instructions, 0.94 ns. The f64 ziggurat is exact to the
-/// last bit of its tables, and no other rand_distr sampler is cheaper. What batching
-/// buys is not a cheaper sample but a tight loop with nothing else in flight: the
-/// closed loop draws the normals of a block of samples here, before the steps that
-/// use them, in the order the steps would have drawn them.
+/// Xoshiro256++ `u64` alone 32 instructions, 0.94 ns (times from `docs/performance.md`,
+/// instructions from `examples/callgrind_loop.rs`). The f64 ziggurat is exact to the
+/// last bit of its tables, and no other rand_distr sampler is cheaper. rand_distr does
+/// not inline it: of the 57 instructions a draw costs in this loop, about 22 are the
+/// call (six saved registers, the generator's state loaded and stored), the floor for a
+/// sampler called per value. What batching buys is not a cheaper sample but a tight
+/// loop with nothing else in flight, and a loop body without the calls: the closed loop
+/// draws the normals of a block of samples here, before the steps that use them, in
+/// the order the steps would have drawn them (sim/paper_servo_100: 2283 -> 1084
+/// instructions a step together with the fixed-order loop).
 #[inline]
 pub fn fill_standard_normal(rng: &mut Xoshiro256PlusPlus, z: &mut [f64]) {
     for zi in z {

@@ -140,25 +140,23 @@ impl Consistency {
     }
 }
 
-fn peak(values: impl Iterator<Item = f64>, dt: f64) -> Peak {
-    let mut best = Peak {
-        value: 0.0,
-        at: Instant { k: 0, t: 0.0 },
-    };
-    let mut first = true;
-    for (k, v) in values.enumerate() {
-        if first || v.abs() > best.value.abs() {
-            best = Peak {
-                value: v,
-                at: Instant {
-                    k,
-                    t: k as f64 * dt,
-                },
-            };
-            first = false;
+/// The first entry of largest magnitude of `values[offset + stride * k]`, `k < len`.
+fn peak(values: &[f64], offset: usize, stride: usize, len: usize, dt: f64) -> Peak {
+    let v = |k: usize| values[offset + stride * k];
+    let (mut best, mut top) = (0, v(0).abs());
+    for k in 1..len {
+        let a = v(k).abs();
+        if a > top {
+            (best, top) = (k, a);
         }
     }
-    best
+    Peak {
+        value: v(best),
+        at: Instant {
+            k: best,
+            t: best as f64 * dt,
+        },
+    }
 }
 
 impl Simulation {
@@ -182,9 +180,21 @@ impl Simulation {
             traj.steps,
             self.dt,
         );
-        let c = self.c();
-        let yt = |k: usize, i: usize| (0..n).map(|j| c[(i, j)] * traj.x[k * n + j]).sum::<f64>();
-        let initial = yt(0, out);
+        // The noise-free outputs C x(k), each evaluated once and stored by output
+        // (`ys[i * s + k]`): the scans below read contiguous columns.
+        let c = &self.c;
+        let mut ys = vec![0.0; s * p];
+        for (k, xk) in traj.x.chunks_exact(n).enumerate() {
+            for i in 0..p {
+                ys[i * s + k] = xk
+                    .iter()
+                    .enumerate()
+                    .map(|(j, x)| c[i + j * p] * x)
+                    .sum::<f64>();
+            }
+        }
+        let yo = &ys[out * s..(out + 1) * s];
+        let initial = yo[0];
         let target = traj.r[(s - 1) * nr];
         let step = target - initial;
         let dir = if step >= 0.0 { 1.0 } else { -1.0 };
@@ -193,9 +203,9 @@ impl Simulation {
             t: k as f64 * dt,
         };
         let rise = if step != 0.0 {
-            let progress = |k: usize| (yt(k, out) - initial) / step;
-            let k10 = (0..s).find(|&k| progress(k) >= 0.1);
-            let k90 = (0..s).find(|&k| progress(k) >= 0.9);
+            let progress = |y: f64| (y - initial) / step;
+            let k10 = yo.iter().position(|&y| progress(y) >= 0.1);
+            let k90 = yo.iter().position(|&y| progress(y) >= 0.9);
             match (k10, k90) {
                 (Some(a), Some(b)) => Some(Rise {
                     from: inst(a),
@@ -208,28 +218,29 @@ impl Simulation {
             None
         };
         let band = self.metrics.settling_band * step.abs();
-        let inside = |k: usize| (yt(k, out) - target).abs() <= band;
-        let settling = if inside(s - 1) {
-            let mut k = s - 1;
-            while k > 0 && inside(k - 1) {
-                k -= 1;
-            }
-            Some(inst(k))
+        let inside = |y: f64| (y - target).abs() <= band;
+        let settling = if inside(yo[s - 1]) {
+            // The first sample of the run of samples inside the band that ends the run.
+            let outside = yo.iter().rposition(|&y| !inside(y));
+            Some(inst(outside.map_or(0, |k| k + 1)))
         } else {
             None
         };
         let overshoot_percent = if step != 0.0 {
-            (0..s)
-                .map(|k| (yt(k, out) - target) * dir / step.abs() * 100.0)
+            yo.iter()
+                .map(|&y| (y - target) * dir / step.abs() * 100.0)
                 .fold(0.0f64, f64::max)
         } else {
             0.0
         };
-        let output_peaks = (0..p).map(|i| peak((0..s).map(|k| yt(k, i)), dt)).collect();
+        let output_peaks = ys
+            .chunks_exact(s)
+            .map(|col| peak(col, 0, 1, s, dt))
+            .collect();
         let peak_control = {
-            let mut best = peak((0..s).map(|k| traj.u[k * m]), dt);
+            let mut best = peak(&traj.u, 0, m, s, dt);
             for i in 1..m {
-                let pk = peak((0..s).map(|k| traj.u[k * m + i]), dt);
+                let pk = peak(&traj.u, i, m, s, dt);
                 if pk.value.abs() > best.value.abs() {
                     best = pk;
                 }
@@ -238,22 +249,51 @@ impl Simulation {
         };
         let total_control_effort = traj.u.iter().map(|u| u * u).sum();
         let cost = self.cost_weights.as_ref().map_or(0.0, |(q, r)| {
+            // The deviations of each sample, formed once; the sum in the order k, then
+            // j, then i, over the nonzero weights only while the deviations are finite
+            // (then a zero weight adds an exact zero to a sum that starts at +0: the
+            // same value), over all weights otherwise (0 * inf is NaN).
             let mut v = 0.0;
+            let (mut e, mut w) = (vec![0.0; n], vec![0.0; m]);
+            let nonzero = |a: &[f64], d: usize| -> Vec<(usize, usize, f64)> {
+                (0..d)
+                    .flat_map(|j| (0..d).map(move |i| (i, j)))
+                    .filter(|&(i, j)| a[i + j * d] != 0.0)
+                    .map(|(i, j)| (i, j, a[i + j * d]))
+                    .collect()
+            };
+            let (qn, rn) = (nonzero(q, n), nonzero(r, m));
+            let weigh = |v: &mut f64, e: &[f64], a: &[f64], sparse: &[(usize, usize, f64)]| {
+                let mut finite = true;
+                for x in e {
+                    finite &= x.is_finite();
+                }
+                if finite {
+                    for &(i, j, aij) in sparse {
+                        *v += e[i] * aij * e[j];
+                    }
+                } else {
+                    let d = e.len();
+                    for j in 0..d {
+                        for i in 0..d {
+                            *v += e[i] * a[i + j * d] * e[j];
+                        }
+                    }
+                }
+            };
+            let (x, xr) = (&traj.x[..s * n], &traj.x_ref[..s * n]);
+            let (u, ur) = (&traj.u[..s * m], &traj.u_ref[..s * m]);
             for k in 0..s {
-                let e = |i: usize| traj.x[k * n + i] - traj.x_ref[k * n + i];
-                for j in 0..n {
-                    let ej = e(j);
-                    for i in 0..n {
-                        v += e(i) * q[i + j * n] * ej;
-                    }
+                let (xk, xrk) = (&x[k * n..(k + 1) * n], &xr[k * n..(k + 1) * n]);
+                for i in 0..n {
+                    e[i] = xk[i] - xrk[i];
                 }
-                let w = |i: usize| traj.u[k * m + i] - traj.u_ref[k * m + i];
-                for j in 0..m {
-                    let wj = w(j);
-                    for i in 0..m {
-                        v += w(i) * r[i + j * m] * wj;
-                    }
+                weigh(&mut v, &e, q, &qn);
+                let (uk, urk) = (&u[k * m..(k + 1) * m], &ur[k * m..(k + 1) * m]);
+                for i in 0..m {
+                    w[i] = uk[i] - urk[i];
                 }
+                weigh(&mut v, &w, r, &rn);
             }
             v
         });

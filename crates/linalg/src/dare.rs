@@ -165,6 +165,10 @@ pub fn dare(
     s: Option<MatRef<'_, f64>>,
     params: &DareParams,
 ) -> Result<DareSolution, LinalgError> {
+    // Orders up to 8: the same algorithm on stack arrays; `None` falls through to here.
+    if let Some(solution) = crate::small::dare::dare(a, b, q, r, s, params) {
+        return Ok(solution);
+    }
     let p = Problem::new(a, b, q, r, s)?;
     let mut w = Work::new(p.n, p.m);
     let t = p.transform()?;

@@ -15,7 +15,7 @@
 //!   $\|A^k\|^{1/k}$ bounds, the correction $\ell(A, m)$, Code Fragment 2.1 for triangular $A$).
 
 use crate::dense::{self, Lu, Op};
-use crate::{LinalgError, check};
+use crate::{LinalgError, check, small};
 use faer::{Mat, MatRef};
 
 /// What the scaling-and-squaring run did.
@@ -144,6 +144,22 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
 pub fn expm_with_info(a: MatRef<'_, f64>) -> Result<ExpmOutput, LinalgError> {
     let n = check::square("a", a)?;
     check::finite("a", a)?;
+    // Orders up to 8: the same algorithm on stack arrays (no allocation but the result).
+    if let Some((value, info)) = small::expm::expm(a) {
+        for j in 0..n {
+            for i in 0..n {
+                if !value[(i, j)].is_finite() {
+                    return Err(LinalgError::NonFinite {
+                        name: "expm(a)",
+                        row: i,
+                        col: j,
+                        value: value[(i, j)],
+                    });
+                }
+            }
+        }
+        return Ok(ExpmOutput { value, info });
+    }
     let nn = n * n;
     // One allocation for the input copy, the result and the workspace.
     let mut buf = vec![0.0; 2 * nn + work_len(n)];
@@ -176,7 +192,7 @@ fn work_len(n: usize) -> usize {
 
 /// θ_m for m = 3, 5, 7, 9: the largest η with backward error of r_m at most u
 /// (Higham 2005, Table 2.3).
-const THETA: [(usize, f64); 4] = [
+pub(crate) const THETA: [(usize, f64); 4] = [
     (3, 1.495585217958292e-2),
     (5, 2.53939833006323e-1),
     (7, 9.504178996162932e-1),
@@ -185,16 +201,16 @@ const THETA: [(usize, f64); 4] = [
 
 /// θ_13 of Al-Mohy & Higham (2009), used with the α_p bounds (Higham 2005 has 5.37 for the
 /// plain norm test).
-const THETA_13: f64 = 4.25;
+pub(crate) const THETA_13: f64 = 4.25;
 
 /// Padé numerator coefficients b_j = (2m - j)! / (j! (m - j)!), j = 0..=m, normalized so
 /// that b_m = 1 (Higham 2005, eq. 2.3; the denominator is p_m(-x)).
-const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
-const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
-const B7: [f64; 8] = [
+pub(crate) const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
+pub(crate) const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
+pub(crate) const B7: [f64; 8] = [
     17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
 ];
-const B9: [f64; 10] = [
+pub(crate) const B9: [f64; 10] = [
     17643225600.0,
     8821612800.0,
     2075673600.0,
@@ -206,7 +222,7 @@ const B9: [f64; 10] = [
     90.0,
     1.0,
 ];
-const B13: [f64; 14] = [
+pub(crate) const B13: [f64; 14] = [
     64764752532480000.0,
     32382376266240000.0,
     7771770303897600.0,
@@ -225,7 +241,7 @@ const B13: [f64; 14] = [
 
 /// $1 / |c_{2m+1}| = (2m)!\,(2m+1)! / (m!)^2$, the reciprocal leading coefficient of the
 /// backward error series of r_m (Al-Mohy & Higham 2009, eq. 5.1), for m = 3, 5, 7, 9, 13.
-fn recip_c(m: usize) -> f64 {
+pub(crate) fn recip_c(m: usize) -> f64 {
     match m {
         3 => 100800.0,
         5 => 10059033600.0,
@@ -236,16 +252,16 @@ fn recip_c(m: usize) -> f64 {
 }
 
 /// Base-2 logarithm of the unit roundoff.
-const LOG2_U: f64 = -53.0;
+pub(crate) const LOG2_U: f64 = -53.0;
 
 /// `x * 2^k`, exact unless the result is subnormal; valid for |k| up to about 2000.
-fn scale_pow2(x: f64, k: i32) -> f64 {
+pub(crate) fn scale_pow2(x: f64, k: i32) -> f64 {
     let half = k / 2;
     x * pow2(half) * pow2(k - half)
 }
 
 /// `2^k` for `-1022 <= k <= 1023`.
-const fn pow2(k: i32) -> f64 {
+pub(crate) const fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + k) as u64) << 52)
 }
 
@@ -266,20 +282,20 @@ fn norm1(a: &[f64], n: usize) -> f64 {
 /// resulting values of, or upper bounds on, d_k = ||A^k||^{1/k} (submultiplicativity where
 /// the power has not been formed; each d_k is also at most ||A||).
 #[derive(Clone, Copy, Debug)]
-struct PowerNorms {
-    n1: f64,
-    n2: f64,
-    n4: Option<f64>,
-    n6: Option<f64>,
-    n8: Option<f64>,
-    n10: Option<f64>,
-    d4: f64,
-    d6: f64,
-    d8: f64,
+pub(crate) struct PowerNorms {
+    pub(crate) n1: f64,
+    pub(crate) n2: f64,
+    pub(crate) n4: Option<f64>,
+    pub(crate) n6: Option<f64>,
+    pub(crate) n8: Option<f64>,
+    pub(crate) n10: Option<f64>,
+    pub(crate) d4: f64,
+    pub(crate) d6: f64,
+    pub(crate) d8: f64,
 }
 
 impl PowerNorms {
-    fn new(n1: f64, n2: f64) -> Self {
+    pub(crate) fn new(n1: f64, n2: f64) -> Self {
         let mut p = Self {
             n1,
             n2,
@@ -296,7 +312,7 @@ impl PowerNorms {
     }
 
     /// Recomputes d4, d6, d8 after a norm was added.
-    fn refresh(&mut self) {
+    pub(crate) fn refresh(&mut self) {
         let root2 = self.n2.sqrt();
         self.d4 = match self.n4 {
             Some(n4) => n4.sqrt().sqrt(),
@@ -317,22 +333,22 @@ impl PowerNorms {
         .min(self.n1);
     }
 
-    fn set_n4(&mut self, v: f64) {
+    pub(crate) fn set_n4(&mut self, v: f64) {
         self.n4 = Some(v);
         self.refresh();
     }
 
-    fn set_n6(&mut self, v: f64) {
+    pub(crate) fn set_n6(&mut self, v: f64) {
         self.n6 = Some(v);
         self.refresh();
     }
 
-    fn set_n8(&mut self, v: f64) {
+    pub(crate) fn set_n8(&mut self, v: f64) {
         self.n8 = Some(v);
         self.refresh();
     }
 
-    fn d10(&self) -> f64 {
+    pub(crate) fn d10(&self) -> f64 {
         if let Some(n10) = self.n10 {
             return n10.powf(0.1).min(self.n1);
         }
@@ -347,23 +363,23 @@ impl PowerNorms {
     }
 
     /// η for degrees 3 and 5 (Al-Mohy & Higham 2009, η_1, η_2).
-    fn eta_low(&self) -> f64 {
+    pub(crate) fn eta_low(&self) -> f64 {
         self.d4.max(self.d6)
     }
 
     /// η for degrees 7 and 9 (η_3).
-    fn eta_mid(&self) -> f64 {
+    pub(crate) fn eta_mid(&self) -> f64 {
         self.d6.max(self.d8)
     }
 
     /// η for degree 13 (η_5).
-    fn eta_13(&self) -> f64 {
+    pub(crate) fn eta_13(&self) -> f64 {
         self.eta_mid().min(self.d8.max(self.d10()))
     }
 }
 
 /// Smallest s >= 0 with 2^{-s} eta <= θ_13.
-fn squarings_for(eta: f64) -> u32 {
+pub(crate) fn squarings_for(eta: f64) -> u32 {
     if eta <= THETA_13 {
         0
     } else {
@@ -480,7 +496,7 @@ fn add_diag(a: &mut [f64], n: usize, x: f64) {
 /// $t (e^{l_2} - e^{l_1}) / (l_2 - l_1)$, stably as
 /// $t\, e^{(l_1 + l_2)/2} \sinh(\delta) / \delta$, $\delta = (l_2 - l_1)/2$ (Higham,
 /// *Functions of Matrices*, 2008, eq. 10.42).
-fn exp_offdiag(l1: f64, l2: f64, t: f64) -> f64 {
+pub(crate) fn exp_offdiag(l1: f64, l2: f64, t: f64) -> f64 {
     let ave = 0.5 * (l1 + l2);
     let delta = 0.5 * (l2 - l1);
     if ave.abs().max(delta.abs()) < f64::MAX.ln() {
@@ -498,7 +514,7 @@ fn exp_offdiag(l1: f64, l2: f64, t: f64) -> f64 {
 
 /// Which triangle of A is known to be zero.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Shape {
+pub(crate) enum Shape {
     General,
     Upper,
     Lower,
@@ -1179,6 +1195,71 @@ mod tests {
                 assert_eq!(value[(i, j)], out[i + j * n]);
             }
         }
+    }
+
+    #[test]
+    fn fixed_size_path_gives_the_same_bits_as_the_general_kernel() {
+        // The small path repeats the general kernel's arithmetic in the same order, so the
+        // two agree exactly (tolerance: none) over every order it serves, norms that select
+        // each Padé degree and squarings, triangular shapes and extreme scalings.
+        let check = |a: &[f64], n: usize, what: &str| {
+            let (want, want_info) = run(a, n);
+            let view = MatRef::from_column_major_slice(a, n, n);
+            let (got, info) = small::expm::expm(view).expect("order served by the small path");
+            assert_eq!(info, want_info, "{what}");
+            for j in 0..n {
+                for i in 0..n {
+                    assert_eq!(
+                        got[(i, j)].to_bits(),
+                        want[i + j * n].to_bits(),
+                        "{what}: ({i}, {j}) {} vs {}",
+                        got[(i, j)],
+                        want[i + j * n]
+                    );
+                }
+            }
+        };
+        let mut degrees = std::collections::BTreeSet::new();
+        for n in 1..=small::MAX_ORDER {
+            for norm in [
+                0.0, 1e-9, 1e-3, 0.1, 0.5, 0.9, 2.0, 5.0, 8.0, 30.0, 1e3, 1e300,
+            ] {
+                let a = filled(n, 0.3 + n as f64, norm);
+                check(&a, n, &format!("n = {n}, norm = {norm}"));
+                degrees.insert(run(&a, n).1.pade_degree);
+                let mut upper = a.clone();
+                let mut lower = a.clone();
+                for j in 0..n {
+                    for i in 0..n {
+                        if i > j {
+                            upper[i + j * n] = 0.0;
+                        }
+                        if i < j {
+                            lower[i + j * n] = 0.0;
+                        }
+                    }
+                }
+                check(&upper, n, &format!("upper, n = {n}, norm = {norm}"));
+                check(&lower, n, &format!("lower, n = {n}, norm = {norm}"));
+            }
+        }
+        assert_eq!(
+            degrees.into_iter().collect::<Vec<_>>(),
+            vec![3, 5, 7, 9, 13]
+        );
+        check(
+            &from_rows(&[&[-1001.0, 1000.0], &[-999.0, 998.0]]),
+            2,
+            "ell correction",
+        );
+        check(
+            &from_rows(&[&[-1e300, -1e299], &[-1e299, -1e300]]),
+            2,
+            "huge",
+        );
+        // Above the small orders the general kernel runs.
+        let a = filled(9, 1.0, 1.0);
+        assert!(small::expm::expm(MatRef::from_column_major_slice(&a, 9, 9)).is_none());
     }
 
     /// Regression (found by the CLI fuzz target): entries near `f64::MAX` overflowed the

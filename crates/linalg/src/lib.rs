@@ -37,6 +37,7 @@ mod eig;
 mod error;
 mod expm;
 mod helpers;
+mod small;
 mod stein;
 
 pub use dare::{

@@ -1,0 +1,1065 @@
+//! The DARE for orders up to [`MAX_ORDER`](super::MAX_ORDER) on stack arrays.
+//!
+//! The algorithm of `crate::dare` (balanced structure-preserving doubling on the problem
+//! with $S$ eliminated, then Newton-Hewer defect correction driven by a compensated
+//! residual, then the same verification), with every matrix an `N x N` array: `n x m`,
+//! `m x n` and `m x m` blocks (`m <= n`) sit in the leading rows and columns of one,
+//! padded with zeros. Nothing allocates but the returned matrices and eigenvalue vector.
+//!
+//! Only the common case runs here: $R$ positive definite and well conditioned (no shift)
+//! and a solution that passes every check. Anything else (singular or ill-conditioned
+//! $R$, a singular doubling step, $R + B^T X B$ not positive definite, no convergence, a
+//! closed loop that is not stable, invalid input, `m > n`) returns `None`, and [`dare`]
+//! runs the general path, which then reports the typed error or handles the case.
+//!
+//! [`dare`]: crate::dare
+
+use super::{Sq, lu_factor, lu_solve, mul, zeros};
+use crate::dare::{DareInfo, DareMethod, DareParams, DareSolution};
+use crate::{check, dense, eig};
+use faer::{Mat, MatRef, c64};
+
+/// The solution by the fixed-size path, or `None` when the general path must run (see the
+/// module documentation).
+pub(crate) fn dare(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    #[cfg(test)]
+    if tests::GENERAL_ONLY.with(std::cell::Cell::get) {
+        return None;
+    }
+    let n = a.nrows();
+    let m = b.ncols();
+    if n == 0 || n > super::MAX_ORDER || m == 0 || m > n {
+        return None;
+    }
+    // Shapes, finiteness and symmetry: on any failure the general path reports it.
+    let ok_shape = |x: MatRef<'_, f64>, rows: usize, cols: usize| {
+        x.nrows() == rows && x.ncols() == cols && check::finite("", x).is_ok()
+    };
+    if !(ok_shape(a, n, n) && ok_shape(b, n, m) && ok_shape(q, n, n) && ok_shape(r, m, m)) {
+        return None;
+    }
+    if let Some(s) = s
+        && !ok_shape(s, n, m)
+    {
+        return None;
+    }
+    if check::symmetric("q", q).is_err() || check::symmetric("r", r).is_err() {
+        return None;
+    }
+    match n {
+        1 => solve::<1>(a, b, q, r, s, m, params),
+        2 => solve::<2>(a, b, q, r, s, m, params),
+        3 => solve::<3>(a, b, q, r, s, m, params),
+        4 => solve::<4>(a, b, q, r, s, m, params),
+        5 => solve::<5>(a, b, q, r, s, m, params),
+        6 => solve::<6>(a, b, q, r, s, m, params),
+        7 => solve::<7>(a, b, q, r, s, m, params),
+        8 => solve::<8>(a, b, q, r, s, m, params),
+        _ => None,
+    }
+}
+
+/// Copies a `rows x cols` view into the leading block of an array.
+fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..x.ncols() {
+        for i in 0..x.nrows() {
+            out[j][i] = x[(i, j)];
+        }
+    }
+    out
+}
+
+fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
+    let mut t = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            t[i][j] = a[j][i];
+        }
+    }
+    t
+}
+
+/// `(a + a') / 2` in place, as `dense::symmetrize_in_place`.
+#[inline(always)]
+fn symmetrize<const N: usize>(a: &mut Sq<N>) {
+    for j in 0..N {
+        for i in j + 1..N {
+            let v = 0.5 * (a[j][i] + a[i][j]);
+            a[j][i] = v;
+            a[i][j] = v;
+        }
+    }
+}
+
+#[inline(always)]
+fn norm1<const N: usize>(a: &Sq<N>) -> f64 {
+    let mut best = 0.0_f64;
+    for col in a {
+        let mut sum = 0.0;
+        for x in col {
+            sum += x.abs();
+        }
+        best = best.max(sum);
+    }
+    best
+}
+
+fn norm_fro<const N: usize>(a: &Sq<N>) -> f64 {
+    dense::norm_fro(a.as_flattened())
+}
+
+/// Cholesky factor of the leading `m x m` block, as `dense::cholesky`; `None` at a pivot
+/// that is not positive.
+fn cholesky<const N: usize>(a: &Sq<N>, m: usize) -> Option<Sq<N>> {
+    let mut l = *a;
+    for j in 0..m {
+        let mut d = l[j][j];
+        for p in 0..j {
+            d -= l[p][j] * l[p][j];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        for i in j + 1..m {
+            let mut s = l[j][i];
+            for p in 0..j {
+                s -= l[p][i] * l[p][j];
+            }
+            l[j][i] = s / d;
+        }
+        for i in 0..j {
+            l[j][i] = 0.0;
+        }
+    }
+    Some(l)
+}
+
+/// `x <- L^{-1} x` for the first `cols` columns (leading `m` rows).
+fn solve_lower<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
+    for x in x.iter_mut().take(cols) {
+        for j in 0..m {
+            x[j] /= l[j][j];
+            let xj = x[j];
+            for i in j + 1..m {
+                x[i] -= l[j][i] * xj;
+            }
+        }
+    }
+}
+
+/// `x <- L^{-T} x` for the first `cols` columns (leading `m` rows).
+fn solve_lower_transpose<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
+    for x in x.iter_mut().take(cols) {
+        for j in (0..m).rev() {
+            let mut s = x[j];
+            for i in j + 1..m {
+                s -= l[j][i] * x[i];
+            }
+            x[j] = s / l[j][j];
+        }
+    }
+}
+
+/// `a' b` over the leading `k` rows of both.
+#[inline(always)]
+fn mul_tn<const N: usize>(a: &Sq<N>, b: &Sq<N>, k: usize) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            let mut s = 0.0;
+            for p in 0..k {
+                s += a[i][p] * b[j][p];
+            }
+            out[j][i] = s;
+        }
+    }
+    out
+}
+
+/// `a b'` for square `a`, `b`.
+#[inline(always)]
+fn mul_nt<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for p in 0..N {
+            let s = b[p][j];
+            for i in 0..N {
+                out[j][i] += s * a[p][i];
+            }
+        }
+    }
+    out
+}
+
+/// `a b` with `b` nonzero only in its leading `k` rows (so `a` is used in its first `k`
+/// columns): `n x k` times `k x n`.
+#[inline(always)]
+fn mul_k<const N: usize>(a: &Sq<N>, b: &Sq<N>, k: usize) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for p in 0..k {
+            let s = b[j][p];
+            for i in 0..N {
+                out[j][i] += s * a[p][i];
+            }
+        }
+    }
+    out
+}
+
+/// The balanced, S-free problem of `crate::dare`: $\hat A$, $\hat Q$, $G = B R^{-1} B^T$.
+struct Transformed<const N: usize> {
+    a: Sq<N>,
+    q: Sq<N>,
+    g: Sq<N>,
+}
+
+/// Eliminates $S$; `None` when $R$ is not positive definite or is ill-conditioned (the
+/// general path shifts or reports).
+fn transform<const N: usize>(
+    a: &Sq<N>,
+    b: &Sq<N>,
+    q: &Sq<N>,
+    r: &Sq<N>,
+    s: Option<&Sq<N>>,
+    m: usize,
+) -> Option<Transformed<N>> {
+    let l = cholesky(r, m)?;
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for (i, col) in l.iter().enumerate().take(m) {
+        lo = lo.min(col[i]);
+        hi = hi.max(col[i]);
+    }
+    if !((lo / hi) * (lo / hi) > 1e-8) {
+        return None;
+    }
+    // bt = L^{-1} B' (m x n), G = bt' bt.
+    let mut bt = transpose(b);
+    solve_lower(&l, m, &mut bt, N);
+    let mut g = mul_tn(&bt, &bt, m);
+    symmetrize(&mut g);
+    let mut a = *a;
+    let mut q = *q;
+    if let Some(s) = s {
+        let mut st = transpose(s);
+        solve_lower(&l, m, &mut st, N);
+        let bs = mul_tn(&bt, &st, m);
+        let ss = mul_tn(&st, &st, m);
+        for j in 0..N {
+            for i in 0..N {
+                a[j][i] -= bs[j][i];
+                q[j][i] -= ss[j][i];
+            }
+        }
+        symmetrize(&mut q);
+    }
+    Some(Transformed { a, q, g })
+}
+
+/// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps and
+/// the balancing factor, or `None` for a singular step.
+fn doubling<const N: usize>(
+    t: &Transformed<N>,
+    params: &DareParams,
+) -> Option<(Sq<N>, usize, f64)> {
+    let qn = norm1(&t.q);
+    let gn = norm1(&t.g);
+    let c = if qn > 0.0 && gn > 0.0 {
+        (qn / gn).sqrt()
+    } else {
+        1.0
+    };
+    let mut ak = t.a;
+    let mut gk = zeros::<N>();
+    let mut hk = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            gk[j][i] = c * t.g[j][i];
+            hk[j][i] = t.q[j][i] / c;
+        }
+    }
+    let mut iterations = 0;
+    let mut prev_change = f64::INFINITY;
+    while iterations < params.max_iterations {
+        iterations += 1;
+        let mut w = mul(&gk, &hk);
+        for (i, col) in w.iter_mut().enumerate() {
+            col[i] += 1.0;
+        }
+        let (piv, ratio) = lu_factor(&mut w);
+        if !(ratio > f64::EPSILON) {
+            return None;
+        }
+        let mut y = [ak, gk];
+        lu_solve_pair(&w, &piv, &mut y);
+        let [y1, y2] = y;
+        // G += A Y2 A'.
+        let t1 = mul(&ak, &y2);
+        let inc = mul_nt(&t1, &ak);
+        for j in 0..N {
+            for i in 0..N {
+                gk[j][i] += inc[j][i];
+            }
+        }
+        symmetrize(&mut gk);
+        // H += A' H Y1.
+        let t1 = mul(&hk, &y1);
+        let t2 = mul_tn(&ak, &t1, N);
+        for j in 0..N {
+            for i in 0..N {
+                hk[j][i] += t2[j][i];
+            }
+        }
+        symmetrize(&mut hk);
+        ak = mul(&ak, &y1);
+        let hn = norm1(&hk);
+        let change = if hn > 0.0 {
+            norm1(&t2) / hn
+        } else {
+            norm1(&t2)
+        };
+        if !change.is_finite() {
+            break;
+        }
+        if change <= 16.0 * f64::EPSILON || (change < 1e-10 && change >= prev_change) {
+            break;
+        }
+        if ak.iter().flatten().all(|&v| v == 0.0) {
+            break;
+        }
+        prev_change = change;
+    }
+    let mut x = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            x[j][i] = c * hk[j][i];
+        }
+    }
+    symmetrize(&mut x);
+    Some((x, iterations, c))
+}
+
+/// `[Y1 | Y2] = W^{-1} [A | G]` with the factors of `W`.
+#[inline(always)]
+fn lu_solve_pair<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y: &mut [Sq<N>; 2]) {
+    let [y1, y2] = y;
+    lu_solve(lu, piv, y1);
+    lu_solve(lu, piv, y2);
+}
+
+/// The problem data as arrays.
+struct Data<const N: usize> {
+    m: usize,
+    a: Sq<N>,
+    /// `A'`.
+    at: Sq<N>,
+    b: Sq<N>,
+    q: Sq<N>,
+    r: Sq<N>,
+    s: Option<Sq<N>>,
+}
+
+/// What [`evaluate`] leaves: the gain `k` (`m x n`) and the residual matrix.
+struct Evaluated<const N: usize> {
+    residual: f64,
+    k: Sq<N>,
+    res: Sq<N>,
+}
+
+/// Gain and relative residual at a candidate `x`, as `crate::dare::evaluate` with the
+/// compensated residual (every order here is below its compensation limit); `None` when
+/// $R + B^T X B$ is not positive definite, an infinite residual for non-finite `x`.
+fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
+    let m = d.m;
+    if x.iter().flatten().any(|v| !v.is_finite()) {
+        return Some(Evaluated {
+            residual: f64::INFINITY,
+            k: zeros(),
+            res: zeros(),
+        });
+    }
+    // XB, R + B'XB, its Cholesky factor.
+    let xb = mul_k(x, &d.b, N);
+    let mut w = d.r;
+    let btxb = mul_tn(&d.b, &xb, N);
+    for j in 0..m {
+        for i in 0..m {
+            w[j][i] += btxb[j][i];
+        }
+    }
+    symmetrize(&mut w);
+    let l = cholesky(&w, m)?;
+    // T = A'XB + S, K = (R + B'XB)^{-1} T'.
+    let mut tm = mul_tn(&d.a, &xb, N);
+    if let Some(s) = &d.s {
+        for j in 0..m {
+            for i in 0..N {
+                tm[j][i] += s[j][i];
+            }
+        }
+    }
+    for col in tm.iter_mut().skip(m) {
+        *col = [0.0; N];
+    }
+    let mut k = transpose(&tm);
+    solve_lower(&l, m, &mut k, N);
+    solve_lower_transpose(&l, m, &mut k, N);
+    let (mut res, axa, tk) = compensated_residual(d, x, &k);
+    symmetrize(&mut res);
+    let scale = norm_fro(&d.q) + axa + norm_fro(x) + tk;
+    let residual = if scale > 0.0 {
+        norm_fro(&res) / scale
+    } else {
+        0.0
+    };
+    Some(Evaluated { residual, k, res })
+}
+
+/// Veltkamp's splitting factor $2^{27} + 1$.
+const SPLIT: f64 = 134_217_729.0;
+
+/// `a = hi + lo` with `hi` of 26 significant bits (Veltkamp), so products of halves are
+/// exact.
+#[inline(always)]
+fn split(a: f64) -> (f64, f64) {
+    let c = SPLIT * a;
+    let hi = c - (c - a);
+    (hi, a - hi)
+}
+
+/// A column with its Veltkamp halves.
+#[derive(Clone, Copy)]
+struct SplitCol<const N: usize> {
+    v: [f64; N],
+    hi: [f64; N],
+    lo: [f64; N],
+}
+
+impl<const N: usize> SplitCol<N> {
+    #[inline(always)]
+    fn new(v: &[f64; N]) -> Self {
+        let mut hi = [0.0; N];
+        let mut lo = [0.0; N];
+        for i in 0..N {
+            (hi[i], lo[i]) = split(v[i]);
+        }
+        Self { v: *v, hi, lo }
+    }
+
+    #[inline(always)]
+    fn neg(&self) -> Self {
+        let mut out = *self;
+        for i in 0..N {
+            out.v[i] = -out.v[i];
+            out.hi[i] = -out.hi[i];
+            out.lo[i] = -out.lo[i];
+        }
+        out
+    }
+}
+
+fn split_cols<const N: usize>(a: &Sq<N>) -> [SplitCol<N>; N] {
+    std::array::from_fn(|j| SplitCol::new(&a[j]))
+}
+
+/// A column of compensated sums: entry `i` is `s[i] + c[i]`, accurate as if accumulated
+/// in twice the working precision (Ogita, Rump, Oishi 2005, Dot2, with Dekker's product).
+#[derive(Clone, Copy)]
+struct Acc<const N: usize> {
+    s: [f64; N],
+    c: [f64; N],
+}
+
+impl<const N: usize> Acc<N> {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            s: [0.0; N],
+            c: [0.0; N],
+        }
+    }
+
+    /// `+= v` (Knuth's TwoSum).
+    #[inline(always)]
+    fn add(&mut self, v: &[f64; N]) {
+        for i in 0..N {
+            let s = self.s[i] + v[i];
+            let bb = s - self.s[i];
+            self.c[i] += (self.s[i] - (s - bb)) + (v[i] - bb);
+            self.s[i] = s;
+        }
+    }
+
+    /// `+= x y` for a column `x` and a scalar `y = yh + yl` (halves), exactly.
+    #[inline(always)]
+    fn add_prod(&mut self, x: &SplitCol<N>, y: f64, yh: f64, yl: f64) {
+        for i in 0..N {
+            let p = x.v[i] * y;
+            let e = ((x.hi[i] * yh - p) + x.hi[i] * yl + x.lo[i] * yh) + x.lo[i] * yl;
+            let s = self.s[i] + p;
+            let bb = s - self.s[i];
+            self.c[i] += ((self.s[i] - (s - bb)) + (p - bb)) + e;
+            self.s[i] = s;
+        }
+    }
+
+    /// `+= x (y + y_lo)` for a double-double scalar: the low part's product is needed only
+    /// to working precision.
+    #[inline(always)]
+    fn add_prod_dd(&mut self, x: &SplitCol<N>, y: f64, y_lo: f64) {
+        let (yh, yl) = split(y);
+        self.add_prod(x, y, yh, yl);
+        for i in 0..N {
+            self.c[i] += x.v[i] * y_lo;
+        }
+    }
+
+    /// The sum as an unevaluated pair of columns `(hi, lo)`.
+    #[inline(always)]
+    fn finish(&self) -> ([f64; N], [f64; N]) {
+        let mut hi = [0.0; N];
+        let mut lo = [0.0; N];
+        for i in 0..N {
+            hi[i] = self.s[i] + self.c[i];
+            lo[i] = self.c[i] - (hi[i] - self.s[i]);
+        }
+        (hi, lo)
+    }
+}
+
+/// The residual at `x` in the gain-stationary form of `crate::dare::compensated_residual`,
+/// $Q + A^T X A - X - T K - K^T T^T + K^T W K$ with $T = A^T X B + S$ and
+/// $W = R + B^T X B$, each entry accurate to about $\varepsilon^2$ of its terms before the
+/// final rounding; also returns $\|A^T X A\|_F$ and $\|T K\|_F$ for the scale.
+fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (Sq<N>, f64, f64) {
+    let m = d.m;
+    let xs = split_cols(x);
+    let ats = split_cols(&d.at);
+    let dd_mul = |lhs: &[SplitCol<N>; N], rhs: &Sq<N>, cols: usize, rows: usize| {
+        // Columns j < cols of lhs (n x rows) times rhs (rows x cols), double-double.
+        let mut hi = zeros::<N>();
+        let mut lo = zeros::<N>();
+        for j in 0..cols {
+            let mut acc = Acc::<N>::new();
+            for l in 0..rows {
+                let (h, t) = split(rhs[j][l]);
+                acc.add_prod(&lhs[l], rhs[j][l], h, t);
+            }
+            (hi[j], lo[j]) = acc.finish();
+        }
+        (hi, lo)
+    };
+    // XA (n x n) and XB (n x m).
+    let (xa_hi, xa_lo) = dd_mul(&xs, &d.a, N, N);
+    let (xb_hi, xb_lo) = dd_mul(&xs, &d.b, m, N);
+    // T = A' X B + S (n x m).
+    let mut t_hi = zeros::<N>();
+    let mut t_lo = zeros::<N>();
+    for qq in 0..m {
+        let mut acc = Acc::<N>::new();
+        for l in 0..N {
+            acc.add_prod_dd(&ats[l], xb_hi[qq][l], xb_lo[qq][l]);
+        }
+        if let Some(s) = &d.s {
+            acc.add(&s[qq]);
+        }
+        (t_hi[qq], t_lo[qq]) = acc.finish();
+    }
+    // W = R + B' X B (m x m): B' as columns (rows of B), leading m entries.
+    let bts = split_cols(&transpose(&d.b));
+    let mut w_hi = zeros::<N>();
+    let mut w_lo = zeros::<N>();
+    for qq in 0..m {
+        let mut acc = Acc::<N>::new();
+        acc.add(&d.r[qq]);
+        for l in 0..N {
+            acc.add_prod_dd(&bts[l], xb_hi[qq][l], xb_lo[qq][l]);
+        }
+        (w_hi[qq], w_lo[qq]) = acc.finish();
+    }
+    // W K (m x n).
+    let ws: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&w_hi[qq]));
+    let mut wk_hi = zeros::<N>();
+    let mut wk_lo = zeros::<N>();
+    for j in 0..N {
+        let mut acc = Acc::<N>::new();
+        for qq in 0..m {
+            let (h, t) = split(k[j][qq]);
+            acc.add_prod(&ws[qq], k[j][qq], h, t);
+            for i in 0..N {
+                acc.c[i] += w_lo[qq][i] * k[j][qq];
+            }
+        }
+        (wk_hi[j], wk_lo[j]) = acc.finish();
+    }
+    // -T and -K' as split columns (K' is n x m: column q is row q of K).
+    let kt = transpose(k);
+    let nts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&t_hi[qq]).neg());
+    let kts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&kt[qq]));
+    let nkts: [SplitCol<N>; N] = std::array::from_fn(|qq| kts[qq].neg());
+    let mut out = zeros::<N>();
+    let mut axa = zeros::<N>();
+    let mut tk = zeros::<N>();
+    for j in 0..N {
+        let mut acc = Acc::<N>::new();
+        for l in 0..N {
+            acc.add_prod_dd(&ats[l], xa_hi[j][l], xa_lo[j][l]);
+        }
+        for i in 0..N {
+            axa[j][i] = acc.s[i] + acc.c[i];
+        }
+        acc.add(&d.q[j]);
+        let neg_x: [f64; N] = std::array::from_fn(|i| -x[j][i]);
+        acc.add(&neg_x);
+        for qq in 0..m {
+            let kqj = k[j][qq];
+            let (h, t) = split(kqj);
+            // - T(:, q) K(q, j)
+            acc.add_prod(&nts[qq], kqj, h, t);
+            for i in 0..N {
+                acc.c[i] -= t_lo[qq][i] * kqj;
+                tk[j][i] += t_hi[qq][i] * kqj;
+            }
+            // - K(q, :)' T(j, q)
+            acc.add_prod_dd(&nkts[qq], t_hi[qq][j], t_lo[qq][j]);
+            // + K(q, :)' (W K)(q, j)
+            acc.add_prod_dd(&kts[qq], wk_hi[j][qq], wk_lo[j][qq]);
+        }
+        for i in 0..N {
+            out[j][i] = acc.s[i] + acc.c[i];
+        }
+    }
+    (out, norm_fro(&axa), norm_fro(&tk))
+}
+
+/// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
+/// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
+fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
+    // X = T X T' + R with T = Ac'.
+    let mut t = transpose(ac);
+    for _ in 0..64 {
+        let tx = mul(&t, x);
+        let inc = mul_nt(&tx, &t);
+        let inc_norm = norm1(&inc);
+        for j in 0..N {
+            for i in 0..N {
+                x[j][i] += inc[j][i];
+            }
+        }
+        if inc_norm <= rel_tol * norm1(x) {
+            break;
+        }
+        t = mul(&t, &t);
+        if t.iter().flatten().all(|&v| v == 0.0) {
+            break;
+        }
+    }
+}
+
+/// `A - B K`.
+fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
+    let bk = mul_k(&d.b, k, d.m);
+    let mut ac = d.a;
+    for j in 0..N {
+        for i in 0..N {
+            ac[j][i] -= bk[j][i];
+        }
+    }
+    ac
+}
+
+fn solve<const N: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    m: usize,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    let a = load::<N>(a);
+    let d = Data {
+        m,
+        a,
+        at: transpose(&a),
+        b: load::<N>(b),
+        q: load::<N>(q),
+        r: load::<N>(r),
+        s: s.map(load::<N>),
+    };
+    let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
+    let (mut x, iterations, scaling) = doubling(&t, params)?;
+    let mut best = evaluate(&d, &x)?;
+    let mut residual = best.residual;
+    let mut refinement_steps = 0;
+    if residual > params.refine_above && params.max_refinement_steps > 0 {
+        for _ in 0..params.max_refinement_steps {
+            let ac = closed_loop(&d, &best.k);
+            let mut delta = best.res;
+            smith_transposed(&mut delta, &ac, 1e-6);
+            if norm1(&delta) <= 0.25 * f64::EPSILON * norm1(&x) {
+                break;
+            }
+            let mut candidate = zeros::<N>();
+            for j in 0..N {
+                for i in 0..N {
+                    candidate[j][i] = x[j][i] + delta[j][i];
+                }
+            }
+            symmetrize(&mut candidate);
+            let Some(next) = evaluate(&d, &candidate) else {
+                break;
+            };
+            if !(next.residual < residual) {
+                break;
+            }
+            x = candidate;
+            residual = next.residual;
+            best = next;
+            refinement_steps += 1;
+            if residual <= params.refine_above {
+                break;
+            }
+        }
+    }
+    let ac = closed_loop(&d, &best.k);
+    let mut eigs: Vec<c64> = Vec::with_capacity(N);
+    let mut work = Vec::new();
+    eig::eigenvalues_in_place(&mut eigs, ac.as_flattened(), N, &mut work).ok()?;
+    let radius = eigs.first().map_or(0.0, |e| e.norm());
+    if !(radius < 1.0 - params.stability_margin) || !(residual <= params.residual_tolerance) {
+        return None;
+    }
+    let method = if refinement_steps > 0 {
+        DareMethod::DoublingWithNewtonRefinement
+    } else {
+        DareMethod::Doubling
+    };
+    let mut xm = Mat::<f64>::zeros(N, N);
+    for (j, col) in x.iter().enumerate() {
+        xm.col_as_slice_mut(j).copy_from_slice(col);
+    }
+    let k = Mat::from_fn(m, N, |i, j| best.k[j][i]);
+    Some(DareSolution {
+        x: xm,
+        k,
+        closed_loop_eigenvalues: eigs,
+        residual,
+        info: DareInfo {
+            method,
+            iterations,
+            refinement_steps,
+            scaling,
+        },
+    })
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::LinalgError;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+    use serde_json::Value;
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Set by the tests to send [`crate::dare`] down the general path.
+        pub(crate) static GENERAL_ONLY: Cell<bool> = const { Cell::new(false) };
+    }
+
+    type Data4 = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Option<Mat<f64>>);
+
+    fn run(d: &Data4, general: bool) -> Result<DareSolution, LinalgError> {
+        GENERAL_ONLY.with(|g| g.set(general));
+        let out = crate::dare(
+            d.0.as_ref(),
+            d.1.as_ref(),
+            d.2.as_ref(),
+            d.3.as_ref(),
+            d.4.as_ref().map(|s| s.as_ref()),
+            &DareParams::default(),
+        );
+        GENERAL_ONLY.with(|g| g.set(false));
+        out
+    }
+
+    fn served(d: &Data4) -> bool {
+        dare(
+            d.0.as_ref(),
+            d.1.as_ref(),
+            d.2.as_ref(),
+            d.3.as_ref(),
+            d.4.as_ref().map(|s| s.as_ref()),
+            &DareParams::default(),
+        )
+        .is_some()
+    }
+
+    fn max_abs(m: &Mat<f64>) -> f64 {
+        let mut v = 0.0_f64;
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                v = v.max(m[(i, j)].abs());
+            }
+        }
+        v
+    }
+
+    /// Largest entry difference relative to the largest entry of `want`.
+    fn rel_diff(got: &Mat<f64>, want: &Mat<f64>) -> f64 {
+        assert_eq!((got.nrows(), got.ncols()), (want.nrows(), want.ncols()));
+        let mut d = 0.0_f64;
+        for j in 0..got.ncols() {
+            for i in 0..got.nrows() {
+                d = d.max((got[(i, j)] - want[(i, j)]).abs());
+            }
+        }
+        let s = max_abs(want);
+        if s > 0.0 { d / s } else { d }
+    }
+
+    /// The small and the general path agree: X and K to `ulps` units of roundoff of their
+    /// largest entry, the eigenvalues to `eig_tol` relative to the spectral radius (they
+    /// are computed by the same routine from closed loops that differ by `B dK`, so the
+    /// difference is that times their condition number), the same info, and both
+    /// residuals at the rounding level.
+    fn compare(name: &str, d: &Data4, ulps: f64, eig_tol: f64) {
+        let small = run(d, false).unwrap_or_else(|e| panic!("{name}: small path: {e}"));
+        let general = run(d, true).unwrap_or_else(|e| panic!("{name}: general path: {e}"));
+        let tol = ulps * f64::EPSILON;
+        let dx = rel_diff(&small.x, &general.x);
+        let dk = rel_diff(&small.k, &general.k);
+        assert!(dx <= tol, "{name}: X differs by {dx:e}");
+        assert!(dk <= tol, "{name}: K differs by {dk:e}");
+        let radius = general.closed_loop_eigenvalues[0]
+            .norm()
+            .max(f64::MIN_POSITIVE);
+        for (p, q) in small
+            .closed_loop_eigenvalues
+            .iter()
+            .zip(&general.closed_loop_eigenvalues)
+        {
+            assert!(
+                (p - q).norm() <= eig_tol * radius.max(1e-3),
+                "{name}: eigenvalue {p} vs {q}"
+            );
+        }
+        assert_eq!(small.info.iterations, general.info.iterations, "{name}");
+        assert_eq!(small.info.scaling, general.info.scaling, "{name}");
+        assert_eq!(
+            small.closed_loop_eigenvalues.len(),
+            general.closed_loop_eigenvalues.len()
+        );
+        assert!(
+            small.residual <= 1e-14 && general.residual <= 1e-14,
+            "{name}"
+        );
+        for i in 0..small.x.nrows() {
+            for j in 0..i {
+                assert_eq!(small.x[(i, j)], small.x[(j, i)], "{name}: X not symmetric");
+            }
+        }
+    }
+
+    fn mat(v: &Value) -> Mat<f64> {
+        match v {
+            Value::Number(x) => Mat::from_fn(1, 1, |_, _| x.as_f64().unwrap()),
+            Value::Array(rows) if rows.iter().all(|r| r.is_number()) => {
+                Mat::from_fn(rows.len(), 1, |i, _| rows[i].as_f64().unwrap())
+            }
+            Value::Array(rows) => {
+                let cols = rows[0].as_array().map_or(0, |r| r.len());
+                Mat::from_fn(rows.len(), cols, |i, j| rows[i][j].as_f64().unwrap())
+            }
+            other => panic!("not a matrix: {other}"),
+        }
+    }
+
+    #[test]
+    fn matches_the_general_path_on_the_darex_and_paper_fixtures() {
+        // Tolerance: 8 ulps of the largest entry (the Newton step on a compensated
+        // residual brings both to within about an ulp of the rounded solution).
+        let text = include_str!("../../tests/fixtures/dare_cases.json");
+        let v: Value = serde_json::from_str(text).unwrap();
+        let mut names = Vec::new();
+        for c in v["cases"].as_array().unwrap() {
+            let name = c["name"].as_str().unwrap();
+            let d: Data4 = (
+                mat(&c["a"]),
+                mat(&c["b"]),
+                mat(&c["q"]),
+                mat(&c["r"]),
+                (!c["s"].is_null()).then(|| mat(&c["s"])),
+            );
+            if !served(&d) {
+                // Falls back: whatever dare() returns is the general path's answer.
+                let (p, q) = (run(&d, false), run(&d, true));
+                match (p, q) {
+                    (Ok(p), Ok(q)) => assert_eq!(p.x, q.x, "{name}"),
+                    (Err(p), Err(q)) => assert_eq!(format!("{p:?}"), format!("{q:?}"), "{name}"),
+                    (p, q) => panic!("{name}: {p:?} vs {q:?}"),
+                }
+                continue;
+            }
+            compare(name, &d, 8.0, 8.0 * f64::EPSILON);
+            names.push(name);
+        }
+        for want in [
+            "paper_lqr",
+            "paper_kalman",
+            "darex_1.3",
+            "darex_1.5",
+            "darex_1.6",
+        ] {
+            assert!(names.contains(&want), "{want} not served: {names:?}");
+        }
+        assert!(names.contains(&"cross_term_3x3"), "{names:?}");
+        assert!(names.len() >= 20, "{names:?}");
+    }
+
+    #[test]
+    fn matches_the_general_path_on_random_small_systems() {
+        // Every order and input count the path serves, with and without a cross term and
+        // with a nondiagonal R. Tolerance: 64 ulps of the largest entry (random closed
+        // loops are less well conditioned than the fixtures); eigenvalues to 1e-12 of the
+        // spectral radius (nonnormal random closed loops amplify the gain's ulps).
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(20261213);
+        let mut draw = move || -> f64 { StandardNormal.sample(&mut rng) };
+        let mut count = 0;
+        for n in 1..=super::super::MAX_ORDER {
+            for m in 1..=n {
+                for with_s in [false, true] {
+                    let scale = 1.1 / (n as f64).sqrt();
+                    let a = Mat::from_fn(n, n, |_, _| scale * draw());
+                    let b = Mat::from_fn(n, m, |_, _| draw());
+                    let cq = Mat::from_fn(n, n, |_, _| draw());
+                    let q = &cq * cq.transpose() + Mat::<f64>::identity(n, n);
+                    let cr = Mat::from_fn(m, m, |_, _| 0.3 * draw());
+                    let r = &cr * cr.transpose() + Mat::<f64>::identity(m, m);
+                    let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+                    let r = Mat::from_fn(m, m, |i, j| 0.5 * (r[(i, j)] + r[(j, i)]));
+                    let s = with_s.then(|| Mat::from_fn(n, m, |_, _| 0.1 * draw()));
+                    let d: Data4 = (a, b, q, r, s);
+                    assert!(served(&d), "n = {n}, m = {m}, s: {with_s}");
+                    let name = format!("n = {n}, m = {m}, s: {with_s}");
+                    compare(&name, &d, 64.0, 1e-12);
+                    count += 1;
+                }
+            }
+        }
+        assert_eq!(count, 72);
+    }
+
+    #[test]
+    fn falls_back_to_the_general_path_for_what_it_does_not_handle() {
+        let one = Mat::from_fn(1, 1, |_, _| 1.0);
+        let cases: Vec<(&str, Data4)> = vec![
+            (
+                "unobserved marginal mode",
+                (
+                    faer::mat![[1.0, 0.0], [0.0, 0.5]],
+                    faer::mat![[1.0], [1.0]],
+                    faer::mat![[0.0, 0.0], [0.0, 1.0]],
+                    one.clone(),
+                    None,
+                ),
+            ),
+            (
+                "unreachable unstable mode",
+                (
+                    faer::mat![[1.2, 0.0], [0.0, 0.5]],
+                    faer::mat![[0.0], [1.0]],
+                    Mat::identity(2, 2),
+                    one.clone(),
+                    None,
+                ),
+            ),
+            (
+                "singular r (shifted in the general path)",
+                (
+                    faer::mat![[1.0, 1.0], [0.0, 1.0]],
+                    faer::mat![[0.0], [1.0]],
+                    Mat::identity(2, 2),
+                    faer::mat![[0.0]],
+                    None,
+                ),
+            ),
+            (
+                "indefinite r",
+                (
+                    Mat::identity(2, 2),
+                    faer::mat![[0.0], [1.0]],
+                    Mat::identity(2, 2),
+                    faer::mat![[-1.0]],
+                    None,
+                ),
+            ),
+            (
+                "nonsymmetric q",
+                (
+                    Mat::identity(2, 2),
+                    faer::mat![[0.0], [1.0]],
+                    faer::mat![[1.0, 0.5], [0.0, 1.0]],
+                    one.clone(),
+                    None,
+                ),
+            ),
+            (
+                "more inputs than states",
+                (
+                    faer::mat![[0.5]],
+                    faer::mat![[1.0, 2.0]],
+                    one.clone(),
+                    Mat::identity(2, 2),
+                    None,
+                ),
+            ),
+            (
+                "non-finite b",
+                (
+                    Mat::identity(2, 2),
+                    faer::mat![[f64::NAN], [1.0]],
+                    Mat::identity(2, 2),
+                    one.clone(),
+                    None,
+                ),
+            ),
+        ];
+        for (name, d) in &cases {
+            assert!(!served(d), "{name}");
+            let (p, q) = (run(d, false), run(d, true));
+            match (p, q) {
+                (Ok(p), Ok(q)) => {
+                    assert_eq!(p.x, q.x, "{name}");
+                    assert!(p.residual <= 1e-14, "{name}");
+                }
+                // Debug strings: a NaN in an error compares unequal to itself.
+                (Err(p), Err(q)) => assert_eq!(format!("{p:?}"), format!("{q:?}"), "{name}"),
+                (p, q) => panic!("{name}: {p:?} vs {q:?}"),
+            }
+        }
+        // The singular-R problem is solved (by the general path's shift).
+        assert!(run(&cases[2].1, false).is_ok());
+        // Typed errors survive the dispatch.
+        assert!(matches!(
+            run(&cases[0].1, false),
+            Err(LinalgError::NoStabilizingSolution { .. })
+        ));
+        assert!(matches!(
+            run(&cases[3].1, false),
+            Err(LinalgError::NotPositiveDefinite { name: "r", .. })
+        ));
+    }
+}

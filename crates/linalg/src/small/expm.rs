@@ -1,0 +1,359 @@
+//! $e^A$ for orders up to [`MAX_ORDER`](super::MAX_ORDER) on stack arrays.
+//!
+//! The same algorithm as the general kernel in `crate::expm` (Al-Mohy & Higham 2009,
+//! Algorithm 5.1 with exact power norms; Higham 2005 for the degree-13 scheme), step for
+//! step and in the same floating-point order, so both give the same bits; what changes is
+//! the cost: no allocation, no dispatch, unrolled loops (`docs/performance.md`).
+
+use super::{Sq, lu_factor, lu_solve, mul, norm1_nan_inf, zeros};
+use crate::expm::{
+    B3, B5, B7, B9, B13, ExpmInfo, LOG2_U, PowerNorms, Shape, THETA, exp_offdiag, pow2, recip_c,
+    scale_pow2, squarings_for,
+};
+use faer::{Mat, MatRef};
+
+/// $e^A$ and what the run did for a finite square `a` of order at most
+/// [`MAX_ORDER`](super::MAX_ORDER); `None` for larger orders. The result may contain
+/// non-finite entries (overflow); the caller reports them.
+pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)> {
+    fn go<const N: usize>(a: MatRef<'_, f64>) -> (Mat<f64>, ExpmInfo) {
+        let mut m = zeros::<N>();
+        for (j, col) in m.iter_mut().enumerate() {
+            for (i, x) in col.iter_mut().enumerate() {
+                *x = a[(i, j)];
+            }
+        }
+        let (e, info) = expm_fixed(&m);
+        let mut out = Mat::<f64>::zeros(N, N);
+        for (j, col) in e.iter().enumerate() {
+            out.col_as_slice_mut(j).copy_from_slice(col);
+        }
+        (out, info)
+    }
+    if a.nrows() > super::MAX_ORDER {
+        return None;
+    }
+    Some(match a.nrows() {
+        1 => go::<1>(a),
+        2 => go::<2>(a),
+        3 => go::<3>(a),
+        4 => go::<4>(a),
+        5 => go::<5>(a),
+        6 => go::<6>(a),
+        7 => go::<7>(a),
+        8 => go::<8>(a),
+        _ => return None,
+    })
+}
+
+/// `log2 || |A|^p ||_1` for increasing `p` (see `crate::expm::AbsPowers`, whose
+/// arithmetic this repeats on arrays).
+struct AbsPowers<const N: usize> {
+    /// `|A|^T 2^{-a_exp}` (row-major `|A|`).
+    abs_a: Sq<N>,
+    v: [f64; N],
+    p: usize,
+    exp: i32,
+    a_exp: i32,
+}
+
+impl<const N: usize> AbsPowers<N> {
+    #[inline(always)]
+    fn new(a: &Sq<N>) -> Self {
+        // Stored transposed, `abs_a[i][j] = |a_ij|`, so that `v' |A|` runs as axpys over
+        // the rows (vectorizable) while each entry still sums over `i` in increasing order,
+        // the order of the general kernel's dot products.
+        let mut abs_a = zeros::<N>();
+        let mut top = 0.0_f64;
+        for (j, src) in a.iter().enumerate() {
+            for (i, y) in src.iter().enumerate() {
+                abs_a[i][j] = y.abs();
+                top = top.max(abs_a[i][j]);
+            }
+        }
+        let a_exp = if top > 0.0 && top.is_finite() {
+            (top.log2().floor() as i32).clamp(-1000, 1000)
+        } else {
+            0
+        };
+        // The general kernel multiplies by the scale inside every product; the same
+        // rounded factor `x * a_scale`, formed once.
+        let a_scale = scale_pow2(1.0, -a_exp);
+        for x in abs_a.iter_mut().flatten() {
+            *x *= a_scale;
+        }
+        Self {
+            abs_a,
+            v: [1.0; N],
+            p: 0,
+            exp: 0,
+            a_exp,
+        }
+    }
+
+    fn log2_norm(&mut self, p: usize) -> f64 {
+        while self.p < p {
+            let mut w = [0.0; N];
+            for (row, &vi) in self.abs_a.iter().zip(&self.v) {
+                for (wj, x) in w.iter_mut().zip(row) {
+                    *wj += x * vi;
+                }
+            }
+            let big = w.iter().fold(0.0_f64, |m, &x| m.max(x));
+            self.v = w;
+            self.p += 1;
+            self.exp += self.a_exp;
+            if big == 0.0 {
+                return f64::NEG_INFINITY;
+            }
+            if !(pow2(-500)..=pow2(500)).contains(&big) {
+                let e = big.log2().floor() as i32;
+                for x in self.v.iter_mut() {
+                    *x = scale_pow2(*x, -e);
+                }
+                self.exp += e;
+            }
+        }
+        let big = self.v.iter().fold(0.0_f64, |m, &x| m.max(x));
+        if big == 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            big.log2() + f64::from(self.exp)
+        }
+    }
+
+    fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
+        let p = 2 * m + 1;
+        let log2_abs = self.log2_norm(p);
+        if log2_abs == f64::NEG_INFINITY {
+            return 0;
+        }
+        let log2_alpha = log2_abs - recip_c(m).log2() - log2_norm_a - (2 * m) as f64 * f64::from(s);
+        let l = ((log2_alpha - LOG2_U) / (2 * m) as f64).ceil();
+        if l > 0.0 { l as u32 } else { 0 }
+    }
+}
+
+/// `t = sum_k b_{2k+3} A^{2k+2}`, `v = sum_k b_{2k+2} A^{2k+2}` over the `K` even powers
+/// given, accumulated from `0.0` in increasing `k` as in the general kernel.
+#[inline(always)]
+fn combine<const N: usize, const K: usize>(b: &[f64], powers: [&Sq<N>; K]) -> (Sq<N>, Sq<N>) {
+    let mut t = zeros::<N>();
+    let mut v = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            let (mut odd, mut even) = (0.0, 0.0);
+            for (k, pk) in powers.iter().enumerate() {
+                odd += b[2 * k + 3] * pk[j][i];
+                even += b[2 * k + 2] * pk[j][i];
+            }
+            t[j][i] = odd;
+            v[j][i] = even;
+        }
+    }
+    (t, v)
+}
+
+#[inline(always)]
+fn add_diag<const N: usize>(a: &mut Sq<N>, x: f64) {
+    for (i, col) in a.iter_mut().enumerate() {
+        col[i] += x;
+    }
+}
+
+fn shape_of<const N: usize>(a: &Sq<N>) -> Shape {
+    let (mut upper, mut lower) = (true, true);
+    for (j, col) in a.iter().enumerate() {
+        for (i, &x) in col.iter().enumerate() {
+            if x != 0.0 {
+                upper &= i <= j;
+                lower &= i >= j;
+            }
+        }
+    }
+    match (upper, lower) {
+        (true, true) => Shape::Diagonal,
+        (true, false) => Shape::Upper,
+        (false, true) => Shape::Lower,
+        (false, false) => Shape::General,
+    }
+}
+
+/// Code Fragment 2.1 of Al-Mohy & Higham (2009), as `crate::expm::fix_triangle`.
+fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) {
+    let k = -(k as i32);
+    let diag = |i: usize| scale_pow2(a[i][i], k);
+    for i in 0..N {
+        x[i][i] = diag(i).exp();
+    }
+    for i in 0..N.saturating_sub(1) {
+        let (l1, l2) = (diag(i), diag(i + 1));
+        match shape {
+            Shape::Upper => x[i + 1][i] = exp_offdiag(l1, l2, scale_pow2(a[i + 1][i], k)),
+            Shape::Lower => x[i][i + 1] = exp_offdiag(l1, l2, scale_pow2(a[i][i + 1], k)),
+            Shape::Diagonal | Shape::General => {}
+        }
+    }
+}
+
+/// $e^A$ by the algorithm of `crate::expm::expm_core`, on arrays.
+pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
+    let shape = shape_of(a);
+    let n1 = norm1_nan_inf(a);
+    let log2_n1 = n1.log2();
+    let mut abs_powers = AbsPowers::new(a);
+
+    let mut a2 = mul(a, a);
+    let mut a4 = zeros::<N>();
+    let mut a6 = zeros::<N>();
+    let mut a8 = zeros::<N>();
+    let mut p = PowerNorms::new(n1, norm1_nan_inf(&a2));
+
+    let mut degree = 0;
+    for &(m, theta) in &THETA[..2] {
+        if p.eta_low() > theta && p.n4.is_none() {
+            a4 = mul(&a2, &a2);
+            p.set_n4(norm1_nan_inf(&a4));
+        }
+        if p.eta_low() > theta && p.d4 <= theta && p.n6.is_none() {
+            a6 = mul(&a2, &a4);
+            p.set_n6(norm1_nan_inf(&a6));
+        }
+        if p.eta_low() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+            degree = m;
+            break;
+        }
+    }
+    if degree == 0 {
+        if p.n4.is_none() {
+            a4 = mul(&a2, &a2);
+            p.set_n4(norm1_nan_inf(&a4));
+        }
+        if p.n6.is_none() {
+            a6 = mul(&a2, &a4);
+            p.set_n6(norm1_nan_inf(&a6));
+        }
+        for &(m, theta) in &THETA[2..] {
+            if p.eta_mid() > theta && p.d6 <= theta && p.n8.is_none() {
+                a8 = mul(&a4, &a4);
+                p.set_n8(norm1_nan_inf(&a8));
+            }
+            if p.eta_mid() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+                degree = m;
+                break;
+            }
+        }
+    }
+
+    let mut s = 0;
+    let (u, v) = match degree {
+        3 | 5 | 7 | 9 => {
+            let b: &[f64] = match degree {
+                3 => &B3,
+                5 => &B5,
+                7 => &B7,
+                _ => &B9,
+            };
+            if degree >= 5 && p.n4.is_none() {
+                a4 = mul(&a2, &a2);
+            }
+            if degree == 9 && p.n8.is_none() {
+                a8 = mul(&a4, &a4);
+            }
+            let (mut t, mut v) = match degree {
+                3 => combine(b, [&a2]),
+                5 => combine(b, [&a2, &a4]),
+                7 => combine(b, [&a2, &a4, &a6]),
+                _ => combine(b, [&a2, &a4, &a6, &a8]),
+            };
+            add_diag(&mut t, b[1]);
+            add_diag(&mut v, b[0]);
+            (mul(a, &t), v)
+        }
+        _ => {
+            degree = 13;
+            if p.n8.is_none() && squarings_for(p.eta_13()) > 0 {
+                a8 = mul(&a4, &a4);
+                p.set_n8(norm1_nan_inf(&a8));
+            }
+            if squarings_for(p.eta_13()) > squarings_for(p.d8) {
+                p.n10 = Some(norm1_nan_inf(&mul(&a4, &a6)));
+            }
+            s = squarings_for(p.eta_13());
+            s += abs_powers.ell(13, log2_n1, s);
+
+            let si = s as i32;
+            let mut a_s = zeros::<N>();
+            for (x, y) in a_s.iter_mut().flatten().zip(a.iter().flatten()) {
+                *x = scale_pow2(*y, -si);
+            }
+            let powers_ok = [p.n2, p.n4.unwrap_or(0.0), p.n6.unwrap_or(0.0)]
+                .iter()
+                .all(|x| x.is_finite());
+            if s > 0 && 6 * s <= 1000 && powers_ok {
+                let (f2, f4, f6) = (pow2(-2 * si), pow2(-4 * si), pow2(-6 * si));
+                for j in 0..N {
+                    for i in 0..N {
+                        a2[j][i] *= f2;
+                        a4[j][i] *= f4;
+                        a6[j][i] *= f6;
+                    }
+                }
+            } else if s > 0 {
+                a2 = mul(&a_s, &a_s);
+                a4 = mul(&a2, &a2);
+                a6 = mul(&a2, &a4);
+            }
+            let b = &B13;
+            let mut t = zeros::<N>();
+            let mut w = zeros::<N>();
+            for j in 0..N {
+                for i in 0..N {
+                    t[j][i] = b[13] * a6[j][i] + b[11] * a4[j][i] + b[9] * a2[j][i];
+                    w[j][i] = b[12] * a6[j][i] + b[10] * a4[j][i] + b[8] * a2[j][i];
+                }
+            }
+            let mut u = mul(&a6, &t);
+            let mut v = mul(&a6, &w);
+            for j in 0..N {
+                for i in 0..N {
+                    u[j][i] += b[7] * a6[j][i] + b[5] * a4[j][i] + b[3] * a2[j][i];
+                    v[j][i] += b[6] * a6[j][i] + b[4] * a4[j][i] + b[2] * a2[j][i];
+                }
+            }
+            add_diag(&mut u, b[1]);
+            add_diag(&mut v, b[0]);
+            (mul(&a_s, &u), v)
+        }
+    };
+
+    // r_m = (V - U)^{-1} (V + U), as in the general kernel.
+    let mut den = zeros::<N>();
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            den[j][i] = v[j][i] - u[j][i];
+            out[j][i] = v[j][i] + u[j][i];
+        }
+    }
+    let (piv, _pivot_ratio) = lu_factor(&mut den);
+    lu_solve(&den, &piv, &mut out);
+
+    let triangular = shape != Shape::General;
+    if triangular {
+        fix_triangle(&mut out, a, shape, s);
+    }
+    for k in (0..s).rev() {
+        out = mul(&out, &out);
+        if triangular {
+            fix_triangle(&mut out, a, shape, k);
+        }
+    }
+    (
+        out,
+        ExpmInfo {
+            pade_degree: degree,
+            squarings: s,
+        },
+    )
+}

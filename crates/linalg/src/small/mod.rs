@@ -1,0 +1,139 @@
+//! Fixed-size, allocation-free kernels for orders up to [`MAX_ORDER`], and the small-order
+//! paths of [`crate::expm`] and [`crate::dare`] built on them.
+//!
+//! A matrix is a column-major array `[[f64; N]; N]` (`a[j][i]` is $A_{ij}$) on the stack.
+//! With the order a compile-time constant every loop unrolls and no bounds check or
+//! dispatch is left; the kernels perform the same floating-point operations in the same
+//! order as the slice kernels of `dense`, so both paths round identically where they share
+//! an algorithm (products, LU, solves). Callers dispatch on the runtime order with one
+//! `match` over `1..=MAX_ORDER` and fall back to the general path above it.
+
+pub(crate) mod dare;
+pub(crate) mod expm;
+
+/// Largest order served by the fixed-size paths.
+pub(crate) const MAX_ORDER: usize = 8;
+
+/// A column-major `N x N` matrix: `m[j][i]` is entry `(i, j)`.
+pub(crate) type Sq<const N: usize> = [[f64; N]; N];
+
+/// The `N x N` zero matrix.
+#[inline(always)]
+pub(crate) const fn zeros<const N: usize>() -> Sq<N> {
+    [[0.0; N]; N]
+}
+
+/// `a b`, accumulated as in `dense::gemm` (column `j` of the result is
+/// $\sum_p b_{pj} a_{:,p}$, `p` increasing).
+#[inline(always)]
+pub(crate) fn mul<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for p in 0..N {
+            let s = b[j][p];
+            for i in 0..N {
+                out[j][i] += s * a[p][i];
+            }
+        }
+    }
+    out
+}
+
+/// 1-norm (largest absolute column sum); a NaN entry counts as infinite.
+#[inline(always)]
+pub(crate) fn norm1_nan_inf<const N: usize>(a: &Sq<N>) -> f64 {
+    let mut best = 0.0_f64;
+    for col in a {
+        let mut sum = 0.0;
+        for x in col {
+            sum += x.abs();
+        }
+        if sum.is_nan() {
+            return f64::INFINITY;
+        }
+        best = best.max(sum);
+    }
+    best
+}
+
+/// LU factorization with partial pivoting in place (LAPACK `getrf` layout), the same
+/// operations as `dense::Lu::factor`; returns the pivot indices and the smallest-to-largest
+/// pivot ratio (0 for an exactly singular matrix).
+#[inline(always)]
+pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
+    let mut piv = [0usize; N];
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for k in 0..N {
+        let mut p = k;
+        let mut best = lu[k][k].abs();
+        for i in k + 1..N {
+            let v = lu[k][i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if p != k {
+            for col in lu.iter_mut() {
+                col.swap(k, p);
+            }
+        }
+        lo = lo.min(best);
+        hi = hi.max(best);
+        let d = lu[k][k];
+        if d == 0.0 {
+            continue;
+        }
+        let inv = 1.0 / d;
+        for i in k + 1..N {
+            lu[k][i] *= inv;
+        }
+        for j in k + 1..N {
+            let ukj = lu[j][k];
+            for i in k + 1..N {
+                lu[j][i] -= lu[k][i] * ukj;
+            }
+        }
+    }
+    let ratio = if hi > 0.0 && lo.is_finite() {
+        lo / hi
+    } else {
+        0.0
+    };
+    (piv, ratio)
+}
+
+/// Overwrites each column `x` of `b` with $A^{-1} x$ from the factors of [`lu_factor`], the
+/// same operations as `dense::Lu::solve_in_place`.
+#[inline(always)]
+pub(crate) fn lu_solve<const N: usize, const K: usize>(
+    lu: &Sq<N>,
+    piv: &[usize; N],
+    b: &mut [[f64; N]; K],
+) {
+    for x in b.iter_mut() {
+        lu_solve_vec(lu, piv, x);
+    }
+}
+
+/// One right-hand side of [`lu_solve`].
+#[inline(always)]
+pub(crate) fn lu_solve_vec<const N: usize>(lu: &Sq<N>, piv: &[usize; N], x: &mut [f64; N]) {
+    for (k, &p) in piv.iter().enumerate() {
+        x.swap(k, p);
+    }
+    for j in 0..N {
+        let xj = x[j];
+        for i in j + 1..N {
+            x[i] -= lu[j][i] * xj;
+        }
+    }
+    for j in (0..N).rev() {
+        let xj = x[j] / lu[j][j];
+        x[j] = xj;
+        for i in 0..j {
+            x[i] -= lu[j][i] * xj;
+        }
+    }
+}

@@ -16,7 +16,7 @@
 
 use super::{Sq, lu_factor, lu_solve, mul, zeros};
 use crate::dare::{DareInfo, DareMethod, DareParams, DareSolution};
-use crate::{check, dense, eig};
+use crate::{check, dense};
 use faer::{Mat, MatRef, c64};
 
 /// The solution by the fixed-size path, or `None` when the general path must run (see the
@@ -112,8 +112,29 @@ fn norm1<const N: usize>(a: &Sq<N>) -> f64 {
     best
 }
 
+/// Frobenius norm: the plain sum of squares when it neither overflows nor comes near the
+/// underflow range (then each square is exact to rounding and no scaling is needed), else
+/// the scaled `dense::norm_fro`.
 fn norm_fro<const N: usize>(a: &Sq<N>) -> f64 {
-    dense::norm_fro(a.as_flattened())
+    let mut s = 0.0;
+    for x in a.as_flattened() {
+        s += x * x;
+    }
+    if s.is_finite() && s >= 1e-280 {
+        s.sqrt()
+    } else {
+        dense::norm_fro(a.as_flattened())
+    }
+}
+
+/// Whether every entry is zero.
+#[inline(always)]
+fn all_zero<const N: usize>(a: &Sq<N>) -> bool {
+    let mut nonzero = false;
+    for &x in a.as_flattened() {
+        nonzero |= x != 0.0;
+    }
+    !nonzero
 }
 
 /// Cholesky factor of the leading `m x m` block, as `dense::cholesky`; `None` at a pivot
@@ -334,7 +355,7 @@ fn doubling<const N: usize>(
         if change <= 16.0 * f64::EPSILON || (change < 1e-10 && change >= prev_change) {
             break;
         }
-        if ak.iter().flatten().all(|&v| v == 0.0) {
+        if all_zero(&ak) {
             break;
         }
         prev_change = change;
@@ -369,6 +390,28 @@ struct Data<const N: usize> {
     s: Option<Sq<N>>,
 }
 
+impl<const N: usize> Data<N> {
+    fn new(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+        m: usize,
+    ) -> Self {
+        let a = load::<N>(a);
+        Self {
+            m,
+            a,
+            at: transpose(&a),
+            b: load::<N>(b),
+            q: load::<N>(q),
+            r: load::<N>(r),
+            s: s.map(load::<N>),
+        }
+    }
+}
+
 /// What [`evaluate`] leaves: the gain `k` (`m x n`) and the residual matrix.
 struct Evaluated<const N: usize> {
     residual: f64,
@@ -381,7 +424,11 @@ struct Evaluated<const N: usize> {
 /// $R + B^T X B$ is not positive definite, an infinite residual for non-finite `x`.
 fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     let m = d.m;
-    if x.iter().flatten().any(|v| !v.is_finite()) {
+    let mut finite = true;
+    for x in x.as_flattened() {
+        finite &= x.is_finite();
+    }
+    if !finite {
         return Some(Evaluated {
             residual: f64::INFINITY,
             k: zeros(),
@@ -414,7 +461,7 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     let mut k = transpose(&tm);
     solve_lower(&l, m, &mut k, N);
     solve_lower_transpose(&l, m, &mut k, N);
-    let (mut res, axa, tk) = compensated_residual(d, x, &k);
+    let (mut res, axa, tk) = residual_dispatch(d, x, &k);
     symmetrize(&mut res);
     let scale = norm_fro(&d.q) + axa + norm_fro(x) + tk;
     let residual = if scale > 0.0 {
@@ -425,19 +472,46 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     Some(Evaluated { residual, k, res })
 }
 
+/// [`compensated_residual`] with the error of each product from one fused multiply-add
+/// where the CPU has them, else from Dekker's splitting: the same bits either way (both
+/// are exact), and on the default x86-64 target, which has no FMA, `f64::mul_add` would be
+/// a libm call. Measured on `dare/paper` (callgrind): the splitting costs about 7 k of the
+/// 67 k instructions of a call; with FMA the error term is one instruction.
+#[inline(always)]
+fn residual_dispatch<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (Sq<N>, f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `residual_fma` is the `fma` target feature,
+        // detected at run time just above.
+        return unsafe { residual_fma(d, x, k) };
+    }
+    compensated_residual::<N, false>(d, x, k)
+}
+
+/// [`compensated_residual`] compiled with FMA instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn residual_fma<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (Sq<N>, f64, f64) {
+    compensated_residual::<N, true>(d, x, k)
+}
+
 /// Veltkamp's splitting factor $2^{27} + 1$.
 const SPLIT: f64 = 134_217_729.0;
 
 /// `a = hi + lo` with `hi` of 26 significant bits (Veltkamp), so products of halves are
-/// exact.
+/// exact. With `FMA` the halves are not needed (zeros).
 #[inline(always)]
-fn split(a: f64) -> (f64, f64) {
+fn split<const FMA: bool>(a: f64) -> (f64, f64) {
+    if FMA {
+        return (0.0, 0.0);
+    }
     let c = SPLIT * a;
     let hi = c - (c - a);
     (hi, a - hi)
 }
 
-/// A column with its Veltkamp halves.
+/// A column with its Veltkamp halves (zeros with `FMA`).
 #[derive(Clone, Copy)]
 struct SplitCol<const N: usize> {
     v: [f64; N],
@@ -447,11 +521,13 @@ struct SplitCol<const N: usize> {
 
 impl<const N: usize> SplitCol<N> {
     #[inline(always)]
-    fn new(v: &[f64; N]) -> Self {
+    fn new<const FMA: bool>(v: &[f64; N]) -> Self {
         let mut hi = [0.0; N];
         let mut lo = [0.0; N];
-        for i in 0..N {
-            (hi[i], lo[i]) = split(v[i]);
+        if !FMA {
+            for i in 0..N {
+                (hi[i], lo[i]) = split::<FMA>(v[i]);
+            }
         }
         Self { v: *v, hi, lo }
     }
@@ -468,8 +544,9 @@ impl<const N: usize> SplitCol<N> {
     }
 }
 
-fn split_cols<const N: usize>(a: &Sq<N>) -> [SplitCol<N>; N] {
-    std::array::from_fn(|j| SplitCol::new(&a[j]))
+#[inline(always)]
+fn split_cols<const N: usize, const FMA: bool>(a: &Sq<N>) -> [SplitCol<N>; N] {
+    std::array::from_fn(|j| SplitCol::new::<FMA>(&a[j]))
 }
 
 /// A column of compensated sums: entry `i` is `s[i] + c[i]`, accurate as if accumulated
@@ -500,12 +577,18 @@ impl<const N: usize> Acc<N> {
         }
     }
 
-    /// `+= x y` for a column `x` and a scalar `y = yh + yl` (halves), exactly.
+    /// `+= x y` for a column `x` and a scalar `y = yh + yl` (halves), exactly: the
+    /// rounding error `e` of `p = x y` by Dekker's product, or with `FMA` as
+    /// `fma(x, y, -p)` (also exact, so both give the same bits).
     #[inline(always)]
-    fn add_prod(&mut self, x: &SplitCol<N>, y: f64, yh: f64, yl: f64) {
+    fn add_prod<const FMA: bool>(&mut self, x: &SplitCol<N>, y: f64, yh: f64, yl: f64) {
         for i in 0..N {
             let p = x.v[i] * y;
-            let e = ((x.hi[i] * yh - p) + x.hi[i] * yl + x.lo[i] * yh) + x.lo[i] * yl;
+            let e = if FMA {
+                x.v[i].mul_add(y, -p)
+            } else {
+                ((x.hi[i] * yh - p) + x.hi[i] * yl + x.lo[i] * yh) + x.lo[i] * yl
+            };
             let s = self.s[i] + p;
             let bb = s - self.s[i];
             self.c[i] += ((self.s[i] - (s - bb)) + (p - bb)) + e;
@@ -516,9 +599,9 @@ impl<const N: usize> Acc<N> {
     /// `+= x (y + y_lo)` for a double-double scalar: the low part's product is needed only
     /// to working precision.
     #[inline(always)]
-    fn add_prod_dd(&mut self, x: &SplitCol<N>, y: f64, y_lo: f64) {
-        let (yh, yl) = split(y);
-        self.add_prod(x, y, yh, yl);
+    fn add_prod_dd<const FMA: bool>(&mut self, x: &SplitCol<N>, y: f64, y_lo: f64) {
+        let (yh, yl) = split::<FMA>(y);
+        self.add_prod::<FMA>(x, y, yh, yl);
         for i in 0..N {
             self.c[i] += x.v[i] * y_lo;
         }
@@ -541,10 +624,15 @@ impl<const N: usize> Acc<N> {
 /// $Q + A^T X A - X - T K - K^T T^T + K^T W K$ with $T = A^T X B + S$ and
 /// $W = R + B^T X B$, each entry accurate to about $\varepsilon^2$ of its terms before the
 /// final rounding; also returns $\|A^T X A\|_F$ and $\|T K\|_F$ for the scale.
-fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (Sq<N>, f64, f64) {
+#[inline(always)]
+fn compensated_residual<const N: usize, const FMA: bool>(
+    d: &Data<N>,
+    x: &Sq<N>,
+    k: &Sq<N>,
+) -> (Sq<N>, f64, f64) {
     let m = d.m;
-    let xs = split_cols(x);
-    let ats = split_cols(&d.at);
+    let xs = split_cols::<N, FMA>(x);
+    let ats = split_cols::<N, FMA>(&d.at);
     let dd_mul = |lhs: &[SplitCol<N>; N], rhs: &Sq<N>, cols: usize, rows: usize| {
         // Columns j < cols of lhs (n x rows) times rhs (rows x cols), double-double.
         let mut hi = zeros::<N>();
@@ -552,8 +640,8 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
         for j in 0..cols {
             let mut acc = Acc::<N>::new();
             for l in 0..rows {
-                let (h, t) = split(rhs[j][l]);
-                acc.add_prod(&lhs[l], rhs[j][l], h, t);
+                let (h, t) = split::<FMA>(rhs[j][l]);
+                acc.add_prod::<FMA>(&lhs[l], rhs[j][l], h, t);
             }
             (hi[j], lo[j]) = acc.finish();
         }
@@ -568,7 +656,7 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
     for qq in 0..m {
         let mut acc = Acc::<N>::new();
         for l in 0..N {
-            acc.add_prod_dd(&ats[l], xb_hi[qq][l], xb_lo[qq][l]);
+            acc.add_prod_dd::<FMA>(&ats[l], xb_hi[qq][l], xb_lo[qq][l]);
         }
         if let Some(s) = &d.s {
             acc.add(&s[qq]);
@@ -576,26 +664,26 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
         (t_hi[qq], t_lo[qq]) = acc.finish();
     }
     // W = R + B' X B (m x m): B' as columns (rows of B), leading m entries.
-    let bts = split_cols(&transpose(&d.b));
+    let bts = split_cols::<N, FMA>(&transpose(&d.b));
     let mut w_hi = zeros::<N>();
     let mut w_lo = zeros::<N>();
     for qq in 0..m {
         let mut acc = Acc::<N>::new();
         acc.add(&d.r[qq]);
         for l in 0..N {
-            acc.add_prod_dd(&bts[l], xb_hi[qq][l], xb_lo[qq][l]);
+            acc.add_prod_dd::<FMA>(&bts[l], xb_hi[qq][l], xb_lo[qq][l]);
         }
         (w_hi[qq], w_lo[qq]) = acc.finish();
     }
     // W K (m x n).
-    let ws: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&w_hi[qq]));
+    let ws: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new::<FMA>(&w_hi[qq]));
     let mut wk_hi = zeros::<N>();
     let mut wk_lo = zeros::<N>();
     for j in 0..N {
         let mut acc = Acc::<N>::new();
         for qq in 0..m {
-            let (h, t) = split(k[j][qq]);
-            acc.add_prod(&ws[qq], k[j][qq], h, t);
+            let (h, t) = split::<FMA>(k[j][qq]);
+            acc.add_prod::<FMA>(&ws[qq], k[j][qq], h, t);
             for i in 0..N {
                 acc.c[i] += w_lo[qq][i] * k[j][qq];
             }
@@ -604,8 +692,8 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
     }
     // -T and -K' as split columns (K' is n x m: column q is row q of K).
     let kt = transpose(k);
-    let nts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&t_hi[qq]).neg());
-    let kts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new(&kt[qq]));
+    let nts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new::<FMA>(&t_hi[qq]).neg());
+    let kts: [SplitCol<N>; N] = std::array::from_fn(|qq| SplitCol::new::<FMA>(&kt[qq]));
     let nkts: [SplitCol<N>; N] = std::array::from_fn(|qq| kts[qq].neg());
     let mut out = zeros::<N>();
     let mut axa = zeros::<N>();
@@ -613,7 +701,7 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
     for j in 0..N {
         let mut acc = Acc::<N>::new();
         for l in 0..N {
-            acc.add_prod_dd(&ats[l], xa_hi[j][l], xa_lo[j][l]);
+            acc.add_prod_dd::<FMA>(&ats[l], xa_hi[j][l], xa_lo[j][l]);
         }
         for i in 0..N {
             axa[j][i] = acc.s[i] + acc.c[i];
@@ -623,17 +711,17 @@ fn compensated_residual<const N: usize>(d: &Data<N>, x: &Sq<N>, k: &Sq<N>) -> (S
         acc.add(&neg_x);
         for qq in 0..m {
             let kqj = k[j][qq];
-            let (h, t) = split(kqj);
+            let (h, t) = split::<FMA>(kqj);
             // - T(:, q) K(q, j)
-            acc.add_prod(&nts[qq], kqj, h, t);
+            acc.add_prod::<FMA>(&nts[qq], kqj, h, t);
             for i in 0..N {
                 acc.c[i] -= t_lo[qq][i] * kqj;
                 tk[j][i] += t_hi[qq][i] * kqj;
             }
             // - K(q, :)' T(j, q)
-            acc.add_prod_dd(&nkts[qq], t_hi[qq][j], t_lo[qq][j]);
+            acc.add_prod_dd::<FMA>(&nkts[qq], t_hi[qq][j], t_lo[qq][j]);
             // + K(q, :)' (W K)(q, j)
-            acc.add_prod_dd(&kts[qq], wk_hi[j][qq], wk_lo[j][qq]);
+            acc.add_prod_dd::<FMA>(&kts[qq], wk_hi[j][qq], wk_lo[j][qq]);
         }
         for i in 0..N {
             out[j][i] = acc.s[i] + acc.c[i];
@@ -660,7 +748,7 @@ fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
             break;
         }
         t = mul(&t, &t);
-        if t.iter().flatten().all(|&v| v == 0.0) {
+        if all_zero(&t) {
             break;
         }
     }
@@ -687,16 +775,7 @@ fn solve<const N: usize>(
     m: usize,
     params: &DareParams,
 ) -> Option<DareSolution> {
-    let a = load::<N>(a);
-    let d = Data {
-        m,
-        a,
-        at: transpose(&a),
-        b: load::<N>(b),
-        q: load::<N>(q),
-        r: load::<N>(r),
-        s: s.map(load::<N>),
-    };
+    let d = Data::new(a, b, q, r, s, m);
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
     let (mut x, iterations, scaling) = doubling(&t, params)?;
     let mut best = evaluate(&d, &x)?;
@@ -734,8 +813,7 @@ fn solve<const N: usize>(
     }
     let ac = closed_loop(&d, &best.k);
     let mut eigs: Vec<c64> = Vec::with_capacity(N);
-    let mut work = Vec::new();
-    eig::eigenvalues_in_place(&mut eigs, ac.as_flattened(), N, &mut work).ok()?;
+    super::eig::eigenvalues(&ac, &mut eigs).ok()?;
     let radius = eigs.first().map_or(0.0, |e| e.norm());
     if !(radius < 1.0 - params.stability_margin) || !(residual <= params.residual_tolerance) {
         return None;
@@ -960,6 +1038,47 @@ pub(crate) mod tests {
             }
         }
         assert_eq!(count, 72);
+    }
+
+    fn fma_and_dekker_agree<const N: usize>(seed: u64, m: usize) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut draw = move || -> f64 { StandardNormal.sample(&mut rng) };
+        let mut random =
+            |rows: usize, cols: usize, scale: f64| Mat::from_fn(rows, cols, |_, _| scale * draw());
+        let (a, b, q, r, s) = (
+            random(N, N, 1.0),
+            random(N, m, 3.0),
+            random(N, N, 1e3),
+            random(m, m, 1.0),
+            random(N, m, 0.1),
+        );
+        let d = Data::<N>::new(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            m,
+        );
+        let x = load::<N>(random(N, N, 1e2).as_ref());
+        let k = load::<N>(random(m, N, 0.7).as_ref());
+        let dekker = compensated_residual::<N, false>(&d, &x, &k);
+        let dispatched = residual_dispatch(&d, &x, &k);
+        assert_eq!(dekker.0, dispatched.0, "N = {N}, m = {m}");
+        assert_eq!(dekker.1.to_bits(), dispatched.1.to_bits());
+        assert_eq!(dekker.2.to_bits(), dispatched.2.to_bits());
+    }
+
+    #[test]
+    fn fma_and_dekker_residuals_give_the_same_bits() {
+        // Both error terms are exact, so the compensated sums agree bit for bit (tolerance:
+        // none). On a CPU without FMA both sides run Dekker's product.
+        for seed in 0..20 {
+            fma_and_dekker_agree::<1>(seed, 1);
+            fma_and_dekker_agree::<4>(seed, 1);
+            fma_and_dekker_agree::<4>(seed, 3);
+            fma_and_dekker_agree::<8>(seed, 5);
+        }
     }
 
     #[test]

@@ -79,7 +79,7 @@ impl<const N: usize> AbsPowers<N> {
         // The general kernel multiplies by the scale inside every product; the same
         // rounded factor `x * a_scale`, formed once.
         let a_scale = scale_pow2(1.0, -a_exp);
-        for x in abs_a.iter_mut().flatten() {
+        for x in abs_a.as_flattened_mut() {
             *x *= a_scale;
         }
         Self {
@@ -284,7 +284,7 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
 
             let si = s as i32;
             let mut a_s = zeros::<N>();
-            for (x, y) in a_s.iter_mut().flatten().zip(a.iter().flatten()) {
+            for (x, y) in a_s.as_flattened_mut().iter_mut().zip(a.as_flattened()) {
                 *x = scale_pow2(*y, -si);
             }
             let powers_ok = [p.n2, p.n4.unwrap_or(0.0), p.n6.unwrap_or(0.0)]

@@ -9,6 +9,7 @@
 //! `match` over `1..=MAX_ORDER` and fall back to the general path above it.
 
 pub(crate) mod dare;
+pub(crate) mod eig;
 pub(crate) mod expm;
 
 /// Largest order served by the fixed-size paths.

@@ -247,6 +247,7 @@ struct Transformed<const N: usize> {
 
 /// Eliminates $S$; `None` when $R$ is not positive definite or is ill-conditioned (the
 /// general path shifts or reports).
+#[inline(never)] // a unit of its own in profiles
 fn transform<const N: usize>(
     a: &Sq<N>,
     b: &Sq<N>,
@@ -289,6 +290,7 @@ fn transform<const N: usize>(
 
 /// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps and
 /// the balancing factor, or `None` for a singular step.
+#[inline(never)] // a unit of its own in profiles
 fn doubling<const N: usize>(
     t: &Transformed<N>,
     params: &DareParams,
@@ -324,9 +326,10 @@ fn doubling<const N: usize>(
         let mut y = [ak, gk];
         lu_solve_pair(&w, &piv, &mut y);
         let [y1, y2] = y;
-        // G += A Y2 A'.
+        // G += A Y2 A'. Products with A' use the stored transpose: axpy form, vectorized.
+        let akt = transpose(&ak);
         let t1 = mul(&ak, &y2);
-        let inc = mul_nt(&t1, &ak);
+        let inc = mul(&t1, &akt);
         for j in 0..N {
             for i in 0..N {
                 gk[j][i] += inc[j][i];
@@ -335,7 +338,7 @@ fn doubling<const N: usize>(
         symmetrize(&mut gk);
         // H += A' H Y1.
         let t1 = mul(&hk, &y1);
-        let t2 = mul_tn(&ak, &t1, N);
+        let t2 = mul(&akt, &t1);
         for j in 0..N {
             for i in 0..N {
                 hk[j][i] += t2[j][i];
@@ -438,16 +441,19 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     // XB, R + B'XB, its Cholesky factor.
     let xb = mul_k(x, &d.b, N);
     let mut w = d.r;
-    let btxb = mul_tn(&d.b, &xb, N);
     for j in 0..m {
         for i in 0..m {
-            w[j][i] += btxb[j][i];
+            let mut s = 0.0;
+            for p in 0..N {
+                s += d.b[i][p] * xb[j][p];
+            }
+            w[j][i] += s;
         }
     }
     symmetrize(&mut w);
     let l = cholesky(&w, m)?;
     // T = A'XB + S, K = (R + B'XB)^{-1} T'.
-    let mut tm = mul_tn(&d.a, &xb, N);
+    let mut tm = mul_k(&d.at, &xb, N);
     if let Some(s) = &d.s {
         for j in 0..m {
             for i in 0..N {
@@ -732,6 +738,7 @@ fn compensated_residual<const N: usize, const FMA: bool>(
 
 /// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
 /// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
+#[inline(never)] // a unit of its own in profiles
 fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     // X = T X T' + R with T = Ac'.
     let mut t = transpose(ac);
@@ -755,6 +762,7 @@ fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
 }
 
 /// `A - B K`.
+#[inline(never)] // a unit of its own in profiles
 fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
     let bk = mul_k(&d.b, k, d.m);
     let mut ac = d.a;

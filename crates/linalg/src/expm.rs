@@ -66,7 +66,8 @@ pub struct ExpmOutput {
 /// approximant is evaluated with 6 products and one LU solve as in N. J. Higham, SIAM J.
 /// Matrix Anal. Appl. 26(4):1179–1193, 2005. Cost for $m = 13$: $6 + s$ to $8 + s$ matrix
 /// products, one LU factorization with $n$ right-hand sides, and $O(n^2)$ work per
-/// matrix-vector product in the exact $\| |A|^{27} \|_1$.
+/// matrix-vector product in the exact $\| |A|^{27} \|_1$. Orders up to 8 run the same
+/// steps on stack arrays, allocation-free but for the result, giving the same bits.
 ///
 /// # Example
 ///

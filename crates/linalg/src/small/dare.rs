@@ -14,7 +14,7 @@
 //!
 //! [`dare`]: crate::dare
 
-use super::{Sq, lu_factor, lu_solve, mul, zeros};
+use super::{Sq, lu_factor, mul, zeros};
 use crate::dare::{DareInfo, DareMethod, DareParams, DareSolution};
 use crate::{check, dense};
 use faer::{Mat, MatRef, c64};
@@ -323,12 +323,15 @@ fn doubling<const N: usize>(
         if !(ratio > f64::EPSILON) {
             return None;
         }
-        let mut y = [ak, gk];
-        lu_solve_pair(&w, &piv, &mut y);
-        let [y1, y2] = y;
-        // G += A Y2 A'. Products with A' use the stored transpose: axpy form, vectorized.
+        // [Y1 | Y2] = W^{-1} [A | G], kept by rows (`y1[i]` is row i of Y1): A's rows
+        // are the columns of A', and G is exactly symmetric. Products with A' use the
+        // stored transpose (axpy form, vectorized).
         let akt = transpose(&ak);
-        let t1 = mul(&ak, &y2);
+        let mut y1 = akt;
+        let mut y2 = gk;
+        solve_rows(&w, &piv, &mut y1, &mut y2);
+        // G += A Y2 A'.
+        let t1 = mul_rows(&ak, &y2);
         let inc = mul(&t1, &akt);
         for j in 0..N {
             for i in 0..N {
@@ -337,7 +340,7 @@ fn doubling<const N: usize>(
         }
         symmetrize(&mut gk);
         // H += A' H Y1.
-        let t1 = mul(&hk, &y1);
+        let t1 = mul_rows(&hk, &y1);
         let t2 = mul(&akt, &t1);
         for j in 0..N {
             for i in 0..N {
@@ -345,7 +348,7 @@ fn doubling<const N: usize>(
             }
         }
         symmetrize(&mut hk);
-        ak = mul(&ak, &y1);
+        ak = mul_rows(&ak, &y1);
         let hn = norm1(&hk);
         let change = if hn > 0.0 {
             norm1(&t2) / hn
@@ -373,12 +376,56 @@ fn doubling<const N: usize>(
     Some((x, iterations, c))
 }
 
-/// `[Y1 | Y2] = W^{-1} [A | G]` with the factors of `W`.
+/// `[Y1 | Y2] <- W^{-1} [Y1 | Y2]` with the factors of `W`, for right-hand sides stored by
+/// rows (`y1[i][c]` is entry `(i, c)`): every right-hand side sees the operations of
+/// [`super::lu_solve_vec`] in the same order, but each step updates a whole row at once
+/// (vectorized across the `2N` right-hand sides).
 #[inline(always)]
-fn lu_solve_pair<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y: &mut [Sq<N>; 2]) {
-    let [y1, y2] = y;
-    lu_solve(lu, piv, y1);
-    lu_solve(lu, piv, y2);
+fn solve_rows<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y1: &mut Sq<N>, y2: &mut Sq<N>) {
+    for (k, &p) in piv.iter().enumerate() {
+        y1.swap(k, p);
+        y2.swap(k, p);
+    }
+    for j in 0..N {
+        let (r1, r2) = (y1[j], y2[j]);
+        for i in j + 1..N {
+            let l = lu[j][i];
+            for c in 0..N {
+                y1[i][c] -= l * r1[c];
+                y2[i][c] -= l * r2[c];
+            }
+        }
+    }
+    for j in (0..N).rev() {
+        let d = lu[j][j];
+        for c in 0..N {
+            y1[j][c] /= d;
+            y2[j][c] /= d;
+        }
+        let (r1, r2) = (y1[j], y2[j]);
+        for i in 0..j {
+            let u = lu[j][i];
+            for c in 0..N {
+                y1[i][c] -= u * r1[c];
+                y2[i][c] -= u * r2[c];
+            }
+        }
+    }
+}
+
+/// `a b` for `b` stored by rows (`b[p][j]` is entry `(p, j)`), accumulated as [`mul`].
+#[inline(always)]
+fn mul_rows<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for p in 0..N {
+            let s = b[p][j];
+            for i in 0..N {
+                out[j][i] += s * a[p][i];
+            }
+        }
+    }
+    out
 }
 
 /// The problem data as arrays.

@@ -125,7 +125,25 @@ pub(crate) fn eigenvalues_in_place(
     let (v, rest) = rest.split_at_mut(n);
     let w = &mut rest[..n];
     h.copy_from_slice(a);
+    francis_eigenvalues(out, h, n, scale, v, w)
+}
 
+/// The small-order algorithm on the `n x n` column-major matrix `h` (overwritten), with
+/// scratch `scale`, `v`, `w` of length `n` each: balancing, Hessenberg reduction, Francis
+/// QR, sorting. `out` must be empty.
+///
+/// Always inlined, so that `crate::small::eig`, which calls it with a compile-time order
+/// and stack arrays, gets the index arithmetic folded; the operations are the same, hence
+/// the same bits, whichever caller.
+#[inline(always)]
+pub(crate) fn francis_eigenvalues(
+    out: &mut Vec<c64>,
+    h: &mut [f64],
+    n: usize,
+    scale: &mut [f64],
+    v: &mut [f64],
+    w: &mut [f64],
+) -> Result<(), LinalgError> {
     let (ilo, ihi) = balance(h, n, scale);
     for j in (0..ilo).chain(ihi + 1..n) {
         out.push(c64::new(h[j + j * n] + 0.0, 0.0));
@@ -222,6 +240,7 @@ fn sort_small(out: &mut [c64], moduli: &mut [f64]) {
 /// comparable. Returns `(ilo, ihi)`: every diagonal entry outside the window is an
 /// eigenvalue, and the window holds the others. Only the window is scaled, since nothing
 /// outside it is read afterwards. `scale` (length `n`) is scratch.
+#[inline(always)]
 fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
     let swap = |h: &mut [f64], i: usize, j: usize, k: usize, l: usize| {
         // Columns i and j in rows 0..=l, rows i and j in columns k..n.
@@ -337,6 +356,7 @@ fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
 /// similarity transformations (LAPACK `dgehd2`), applied to the window only.
 ///
 /// `v` and `w` (length `n`) are scratch. Entries below the subdiagonal are set to zero.
+#[inline(always)]
 fn hessenberg(h: &mut [f64], n: usize, ilo: usize, ihi: usize, v: &mut [f64], w: &mut [f64]) {
     for k in ilo..ihi.saturating_sub(1) {
         // Reflector I - tau u u' with u = [1; v[k+2..=ihi]] mapping h[k+1..=ihi, k] to
@@ -416,6 +436,7 @@ fn reflector(nr: usize, v: &mut [f64; 3]) -> f64 {
 
 /// Francis double-shift QR on the Hessenberg window `ilo..=ihi` of `h` (LAPACK `dlahqr`,
 /// eigenvalues only); pushes the window's eigenvalues to `out`.
+#[inline(always)]
 fn francis_qr(
     out: &mut Vec<c64>,
     h: &mut [f64],

@@ -1,8 +1,8 @@
 //! The discrete algebraic Riccati equation
 //! $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$.
 
-use crate::dense::{self, Lu, Op};
-use crate::stein::{SmithWork, smith_in_place};
+use crate::dense::{self, FAER_THRESHOLD, Lu, Op};
+use crate::stein::{SmithWork, gemm_symmetric, smith_in_place, smith_symmetric_in_place};
 use crate::{LinalgError, check, eig};
 use faer::{Mat, MatRef, c64};
 
@@ -21,8 +21,9 @@ pub struct DareParams {
     pub refine_above: f64,
     /// The same threshold for orders above 32, where the residual is evaluated in plain
     /// arithmetic and its rounding noise, amplified by the Newton step, limits what a
-    /// step can gain; default `1e-14`. Each step costs about as much as two doubling
-    /// steps.
+    /// step can gain; default `1e-14`. Each step costs about as much as one doubling
+    /// step. When it is at most `1e-12` (and refinement is allowed), the doubling hands
+    /// over to the refinement about one step before its own convergence (see [`dare`]).
     pub refine_uncompensated_above: f64,
     /// Largest relative residual [`dare`] accepts; default `1e-9`. Above it, the solver
     /// reports [`LinalgError::NoConvergence`] rather than return a doubtful `X`.
@@ -141,7 +142,11 @@ pub struct DareCondition {
 /// eliminated and the weights balanced, quadratically convergent, needing no inverse of
 /// $A$; then, when the residual exceeds [`DareParams::refine_above`], Newton-Hewer defect
 /// correction $X \leftarrow X + \Delta$, $\Delta = A_c^T \Delta A_c + \mathcal{R}(X)$
-/// (Hewer 1971), each step kept only if it lowers the residual.
+/// (Hewer 1971), each step kept only if it lowers the residual. For positive definite
+/// $\hat Q$ the doubling stops as soon as a bound on its next increment is below rounding;
+/// above order 32 it stops earlier, once that bound is below $10^{-6}$ (a true relative
+/// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
+/// takes the solution to rounding level.
 ///
 /// ```
 /// use faer::mat;
@@ -528,6 +533,22 @@ fn doubling(
         w.gk[i] = c * t.g[i];
         w.hk[i] = t.q[i] / c;
     }
+    // With Q_hat positive definite every H_k is, and the next increment of H is bounded
+    // by the current A_k (see `next_change_bound`). So the doubling can stop when that
+    // bound is below an ulp instead of taking one more step to see the increment vanish;
+    // and from order COMPENSATED_UP_TO on, where a Newton step with the plain residual is
+    // cheaper than a doubling step and runs anyway whenever the doubling residual exceeds
+    // about 1e-14, it stops once the next step would change H by less than
+    // `HANDOVER_TO_NEWTON` and leaves the last digits to the quadratically convergent
+    // Newton refinement (from a relative error near 1e-11 one step reaches rounding).
+    let early_stop = positive_definite(&t.q, n, &mut w.t1);
+    let newton_follows =
+        params.max_refinement_steps > 0 && params.refine_uncompensated_above <= 1e-12;
+    let stop_below = if n > COMPENSATED_UP_TO && newton_follows {
+        HANDOVER_TO_NEWTON
+    } else {
+        f64::EPSILON
+    };
     let mut iterations = 0;
     let mut prev_change = f64::INFINITY;
     while iterations < params.max_iterations {
@@ -549,17 +570,19 @@ fn doubling(
         w.rhs[nn..].copy_from_slice(&w.gk);
         w.lu.solve_in_place(&mut w.rhs, 2 * n);
         let (y1, y2) = w.rhs.split_at(nn);
-        // G += A Y2 A'.
+        // G += A Y2 A' (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y2, Op::N, n, n, n);
-        dense::gemm(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n, n);
-        dense::symmetrize_in_place(&mut w.gk, n);
-        // H += A' H Y1 (increment kept in t2 to measure it).
+        gemm_symmetric(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n);
+        // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
+        // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
-        dense::gemm(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n, n);
+        gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
         for i in 0..nn {
             w.hk[i] += w.t2[i];
         }
-        dense::symmetrize_in_place(&mut w.hk, n);
+        if n < FAER_THRESHOLD {
+            dense::symmetrize_in_place(&mut w.hk, n);
+        }
         // A = A Y1.
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
         std::mem::swap(&mut w.ak, &mut w.t1);
@@ -579,6 +602,9 @@ fn doubling(
         if w.ak.iter().all(|&v| v == 0.0) {
             break;
         }
+        if early_stop && change < 1e-3 && next_change_bound(&w.ak, n) <= stop_below {
+            break;
+        }
         prev_change = change;
     }
     let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
@@ -591,6 +617,47 @@ fn doubling(
         iterations,
         scaling: c,
     })
+}
+
+/// Bound on the next relative change of $H$ below which the doubling hands over to the
+/// Newton refinement for orders above [`COMPENSATED_UP_TO`] (see [`doubling`]). The bound
+/// overestimates the change by about $10^3$ on the benchmark systems (bound $4 \cdot
+/// 10^{-8}$, change $10^{-11}$ at $n = 256$), so this hands over at a true change
+/// near $10^{-10}$ or below.
+const HANDOVER_TO_NEWTON: f64 = 1e-6;
+
+/// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
+/// definite); `scratch` (`n x n`) is overwritten for small orders.
+fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
+    if n < FAER_THRESHOLD {
+        dense::cholesky(&mut scratch[..n * n], q, n).is_ok()
+    } else {
+        MatRef::from_column_major_slice(q, n, n)
+            .llt(faer::Side::Lower)
+            .is_ok()
+    }
+}
+
+/// Bound on the relative change $\|H' - H\|_1 / \|H'\|_1$ that the next doubling step
+/// would make, from the current iterate $A$ alone; valid when $\hat Q \succ 0$.
+///
+/// The increment is $A^T S A$ with $S = H (I + G H)^{-1} = (H^{-1} + G)^{-1}$. From
+/// $\hat Q \succ 0$ and $G_0 \succeq 0$ every $G \succeq 0$ and $H \succ 0$, and the $H$
+/// increase, so $0 \prec S \preceq H \preceq H'$. Hence
+/// $\|A^T S A\|_1 \le \sqrt n \|A\|_2^2 \|H'\|_2 \le \sqrt n \|A\|_2^2 \|H'\|_1$, with
+/// $\|A\|_2^2 \le \min(\|A\|_F^2, \|A\|_1 \|A\|_\infty)$.
+fn next_change_bound(a: &[f64], n: usize) -> f64 {
+    let norm1 = dense::norm1(a, n, n);
+    let mut row_sums = 0.0_f64;
+    for i in 0..n {
+        let mut s = 0.0;
+        for j in 0..n {
+            s += a[i + j * n].abs();
+        }
+        row_sums = row_sums.max(s);
+    }
+    let fro = dense::norm_fro(a);
+    (n as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
 }
 
 /// Gain and relative residual at a candidate `x`; leaves `k`, `res` in `w`.
@@ -626,10 +693,16 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
     dense::solve_lower_in_place(&w.chol, m, &mut w.k, n);
     dense::solve_lower_transpose_in_place(&w.chol, m, &mut w.k, n);
     // Residual Q + A'XA - X - T K.
+    // A'XA and T K = T (R + B'XB)^{-1} T' are symmetric.
     dense::gemm(&mut w.xa, false, 1.0, x, Op::N, &p.a, Op::N, n, n, n);
-    dense::gemm(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n, n);
+    if n < FAER_THRESHOLD {
+        dense::gemm(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n, n);
+        dense::gemm(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, n, m);
+    } else {
+        gemm_symmetric(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n);
+        gemm_symmetric(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, m);
+    }
     let axa = dense::norm_fro(&w.res);
-    dense::gemm(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, n, m);
     let tk = dense::norm_fro(&w.t1);
     for i in 0..n * n {
         w.res[i] += p.q[i] - x[i] - w.t1[i];
@@ -820,8 +893,15 @@ fn finish(
         for _ in 0..params.max_refinement_steps {
             closed_loop(&mut ac, p, &best_k);
             delta.copy_from_slice(&best_res);
-            // The correction is tiny next to X: six correct digits of it are plenty.
-            smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+            if n <= COMPENSATED_UP_TO {
+                // The correction is tiny next to X: six correct digits of it are plenty.
+                smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+            } else {
+                // Only its part above rounding in X matters: stop when the neglected
+                // tail is below a tenth of an ulp of X (in norm).
+                let abs_tol = f64::EPSILON * dense::norm1(&x, n, n);
+                smith_symmetric_in_place(&mut delta, &ac, Op::T, n, abs_tol, &mut w.smith);
+            }
             // A correction below a quarter ulp of X changes nothing once added.
             if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(&x, n, n) {
                 break;
@@ -1287,6 +1367,77 @@ mod tests {
             Err(LinalgError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 3),
             other => panic!("expected NoConvergence, got {other:?}"),
         }
+    }
+
+    /// The `dare/random_n64` benchmark system (`benches/linalg.rs`: seed 20261212 + n,
+    /// entries of A N(0, 1.44 / n), B N(0, 1), m = n / 4, Q = I, R = I).
+    fn benchmark_system(n: usize) -> (Mat<f64>, Mat<f64>) {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20261212 + n as u64);
+        let m = (n / 4).max(1);
+        let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
+        let scale = 1.2 / (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |_, _| scale * draw());
+        let b = Mat::from_fn(n, m, |_, _| draw());
+        (a, b)
+    }
+
+    #[test]
+    fn benchmark_system_n64_agrees_with_the_previous_algorithm() {
+        // Checksums of X as returned before the symmetric products and the hand-over
+        // from the doubling to Newton (commit 3661158: 7 doubling steps, no refinement,
+        // relative residual 6.9e-15), printed to 17 digits. That X was 2.4e-14 (relative,
+        // Frobenius) from a reference refined with the compensated residual, whose
+        // checksums differ from these by at most 3e-15 of their scale; the new X is
+        // 1.9e-15 from it. Tolerance: 2e-14 of each checksum's scale (the sum of the
+        // absolute values it adds up), and the residual no larger than before.
+        let n = 64;
+        let (a, b) = benchmark_system(n);
+        let q = Mat::<f64>::identity(n, n);
+        let r = Mat::<f64>::identity(n / 4, n / 4);
+        let sol = solve(a, b, q, r).unwrap();
+        let x = &sol.x;
+        let weight = |i: usize, j: usize| (1.0 + i as f64 + 2.0 * j as f64).sin();
+        let diag = |f: &dyn Fn(f64) -> f64| (0..n).map(|i| f(x[(i, i)])).sum::<f64>();
+        let all = |f: &dyn Fn(usize, usize) -> f64| {
+            (0..n)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .map(|(i, j)| f(i, j))
+                .sum::<f64>()
+        };
+        let checks = [
+            (
+                "trace",
+                diag(&|v| v),
+                diag(&|v| v.abs()),
+                301.86480032405166,
+            ),
+            ("frobenius", x.norm_l2(), x.norm_l2(), 59.986304784289466),
+            (
+                "weighted sum",
+                all(&|i, j| weight(i, j) * x[(i, j)]),
+                all(&|i, j| (weight(i, j) * x[(i, j)]).abs()),
+                39.66109436602282,
+            ),
+            ("x[0, 0]", x[(0, 0)], x[(0, 0)].abs(), 6.6473911889688315),
+            (
+                "x[63, 63]",
+                x[(63, 63)],
+                x[(63, 63)].abs(),
+                4.339434700691648,
+            ),
+            ("x[0, 1]", x[(0, 1)], x.norm_max(), 0.4760771314088029),
+        ];
+        for (name, got, scale, previous) in checks {
+            assert!(
+                (got - previous).abs() <= 2e-14 * scale,
+                "{name}: {got:e} vs previous {previous:e}"
+            );
+        }
+        assert!(sol.residual <= 6.91e-15, "residual {:e}", sol.residual);
+        let rho = sol.closed_loop_eigenvalues[0].norm();
+        assert!((rho - 0.666_737_228_625_636_7).abs() <= 1e-13, "rho {rho}");
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! The discrete Lyapunov (Stein) equation $X = A X A^T + Q$ for Schur-stable $A$.
 
-use crate::dense::{self, Op};
+use crate::dense::{self, FAER_THRESHOLD, Op};
 use crate::{LinalgError, check, eig};
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::triangular::{self as tri, BlockStructure};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 /// The solution of a Stein equation and what the solver did.
 #[derive(Clone, Debug)]
@@ -160,6 +161,125 @@ pub(crate) fn smith_in_place(
     iterations
 }
 
+/// `c = [c +] alpha op(a) op(b)` (`n x n`, inner dimension `k`) for a product known to be
+/// symmetric, such as $T X T^T$ with symmetric $X$.
+///
+/// From [`FAER_THRESHOLD`] on only the lower triangle is computed (faer's triangular-output
+/// product, about 0.6 of the time of the full product at order 256: 0.36 ms against 0.62 ms,
+/// measured) and then mirrored, so `c` is exactly symmetric; when accumulating, `c` must be
+/// symmetric on entry. Below the threshold the full product is formed and symmetrized.
+pub(crate) fn gemm_symmetric(
+    c: &mut [f64],
+    accumulate: bool,
+    alpha: f64,
+    a: &[f64],
+    op_a: Op,
+    b: &[f64],
+    op_b: Op,
+    n: usize,
+    k: usize,
+) {
+    if n < FAER_THRESHOLD {
+        dense::gemm(c, accumulate, alpha, a, op_a, b, op_b, n, n, k);
+        dense::symmetrize_in_place(c, n);
+        return;
+    }
+    fn view(x: &[f64], op: Op, rows: usize, cols: usize) -> MatRef<'_, f64> {
+        let (r, cc) = if op == Op::N {
+            (rows, cols)
+        } else {
+            (cols, rows)
+        };
+        let v = MatRef::from_column_major_slice(x, r, cc);
+        if op == Op::N { v } else { v.transpose() }
+    }
+    let beta = if accumulate {
+        Accum::Add
+    } else {
+        Accum::Replace
+    };
+    tri::matmul(
+        MatMut::from_column_major_slice_mut(c, n, n),
+        BlockStructure::TriangularLower,
+        beta,
+        view(a, op_a, n, k),
+        BlockStructure::Rectangular,
+        view(b, op_b, k, n),
+        BlockStructure::Rectangular,
+        alpha,
+        Par::Seq,
+    );
+    mirror_lower(c, n);
+}
+
+/// Copies the strictly lower triangle of the square matrix `a` onto its upper triangle.
+fn mirror_lower(a: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in j + 1..n {
+            a[j + i * n] = a[i + j * n];
+        }
+    }
+}
+
+/// [`smith_in_place`] for a symmetric right-hand side (every iterate is then symmetric),
+/// used for Newton corrections, where only a bounded absolute accuracy is needed.
+///
+/// The products $T X T^T$ go through [`gemm_symmetric`]. The increment of doubling step
+/// $k$ holds the terms $2^k \dots 2^{k+1}-1$ of the series $\sum_j T^j Q (T^T)^j$; once
+/// the series is in its asymptotic regime (increment below `1e-2` of the sum, 1-norms) the
+/// next increment is about the current one times its ratio $r$ to the sum, since the
+/// terms decay like $\rho(T)^{2j}$ and the block length doubles. The iteration stops when
+/// $r \le 10^{-6}$ (the rule of [`smith_in_place`] for a Newton correction), or when
+/// $r \le 10^{-2}$ and that predicted tail is below `0.1 * abs_tol`. Returns the number
+/// of doubling steps.
+pub(crate) fn smith_symmetric_in_place(
+    x: &mut [f64],
+    a: &[f64],
+    op: Op,
+    n: usize,
+    abs_tol: f64,
+    ws: &mut SmithWork,
+) -> usize {
+    let nn = n * n;
+    ws.t.resize(nn, 0.0);
+    ws.t2.resize(nn, 0.0);
+    ws.tx.resize(nn, 0.0);
+    ws.inc.resize(nn, 0.0);
+    match op {
+        Op::N => ws.t.copy_from_slice(a),
+        Op::T => {
+            for j in 0..n {
+                for i in 0..n {
+                    ws.t[i + j * n] = a[j + i * n];
+                }
+            }
+        }
+    }
+    let mut iterations = 0;
+    while iterations < MAX_DOUBLINGS {
+        iterations += 1;
+        dense::gemm(&mut ws.tx, false, 1.0, &ws.t, Op::N, x, Op::N, n, n, n);
+        gemm_symmetric(&mut ws.inc, false, 1.0, &ws.tx, Op::N, &ws.t, Op::T, n, n);
+        let inc_norm = dense::norm1(&ws.inc, n, n);
+        for (xi, di) in x.iter_mut().zip(&ws.inc) {
+            *xi += di;
+        }
+        if !(inc_norm > 0.0) {
+            break;
+        }
+        let ratio = inc_norm / dense::norm1(x, n, n);
+        if ratio <= 1e-6 || (ratio <= 1e-2 && inc_norm * ratio <= 0.1 * abs_tol) {
+            break;
+        }
+        dense::gemm(&mut ws.t2, false, 1.0, &ws.t, Op::N, &ws.t, Op::N, n, n, n);
+        std::mem::swap(&mut ws.t, &mut ws.t2);
+        if ws.t.iter().all(|&v| v == 0.0) {
+            break;
+        }
+    }
+    iterations
+}
+
 /// Relative residual of $X = A X A^T + Q$ (see [`SteinSolution::residual`]).
 fn residual(x: &[f64], a: &[f64], q: &[f64], n: usize, ws: &mut SmithWork) -> f64 {
     let nn = n * n;
@@ -228,6 +348,65 @@ mod tests {
         let q = Mat::<f64>::identity(n, n);
         let s = stein(a.as_ref(), q.as_ref()).unwrap();
         assert!(s.residual < 1e-14, "residual {}", s.residual);
+    }
+
+    /// A dense nonsymmetric test matrix scaled to spectral radius below one.
+    fn test_matrix(n: usize, seed: f64) -> Vec<f64> {
+        (0..n * n)
+            .map(|k| 0.8 / n as f64 * ((seed + 3.0 * k as f64).sin() + 0.3))
+            .collect()
+    }
+
+    #[test]
+    fn symmetric_product_matches_full_product_on_both_paths() {
+        // T X T' for symmetric X, against the full product; tolerance 1e-14 relative.
+        for n in [5, 24, 40] {
+            let t = test_matrix(n, 1.0);
+            let mut x = test_matrix(n, 2.0);
+            dense::symmetrize_in_place(&mut x, n);
+            let mut tx = vec![0.0; n * n];
+            dense::gemm(&mut tx, false, 1.0, &t, Op::N, &x, Op::N, n, n, n);
+            let mut full = x.clone();
+            dense::gemm(&mut full, true, 2.0, &tx, Op::N, &t, Op::T, n, n, n);
+            let mut sym = x.clone();
+            gemm_symmetric(&mut sym, true, 2.0, &tx, Op::N, &t, Op::T, n, n);
+            let scale = dense::norm_fro(&full);
+            for j in 0..n {
+                for i in 0..n {
+                    assert_eq!(sym[i + j * n], sym[j + i * n], "n={n}: not symmetric");
+                    let d = (sym[i + j * n] - full[i + j * n]).abs();
+                    assert!(d <= 1e-14 * scale, "n={n} ({i}, {j}): {d:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn symmetric_smith_meets_its_absolute_tolerance() {
+        // Against the full-accuracy Smith sum: the difference must stay below the
+        // requested absolute tolerance (1-norm), for a loose and a tight tolerance.
+        for n in [6, 40] {
+            let a = test_matrix(n, 0.5);
+            let mut q = test_matrix(n, 4.0);
+            dense::gemm(&mut q, false, 1.0, &a, Op::N, &a, Op::T, n, n, n);
+            for i in 0..n {
+                q[i + i * n] += 1.0;
+            }
+            let mut ws = SmithWork::default();
+            let mut exact = q.clone();
+            smith_in_place(&mut exact, &a, Op::T, n, f64::EPSILON, &mut ws);
+            let x_norm = dense::norm1(&exact, n, n);
+            for abs_tol in [1e-6 * x_norm, 1e-14 * x_norm] {
+                let mut x = q.clone();
+                let its = smith_symmetric_in_place(&mut x, &a, Op::T, n, abs_tol, &mut ws);
+                let diff: Vec<f64> = x.iter().zip(&exact).map(|(u, v)| u - v).collect();
+                let err = dense::norm1(&diff, n, n);
+                assert!(
+                    err <= abs_tol,
+                    "n={n}: error {err:e} above {abs_tol:e} after {its} steps"
+                );
+            }
+        }
     }
 
     #[test]

@@ -290,6 +290,8 @@ struct Transformed {
     a: Vec<f64>,
     q: Vec<f64>,
     g: Vec<f64>,
+    /// The factor $L^{-1} B^T$ (`m x n`, $R = L L^T$) with $G$ = `bt' bt`.
+    bt: Vec<f64>,
     /// $\alpha$ of the shift $X = \alpha I + Y$ (zero when $R$ is well conditioned).
     shift: f64,
 }
@@ -425,20 +427,48 @@ impl Problem {
         }
         // bt = L^{-1} B'  (m x n), so G = bt' bt = B R^{-1} B'.
         let mut bt = transpose(&self.b, n, m);
-        dense::solve_lower_in_place(&l, m, &mut bt, n);
+        solve_lower(&l, m, &mut bt, n);
         let mut g = vec![0.0; n * n];
         dense::gemm(&mut g, false, 1.0, &bt, Op::T, &bt, Op::N, n, n, m);
         dense::symmetrize_in_place(&mut g, n);
         let mut a = self.a.clone();
         if let Some(s) = &s {
             let mut st = transpose(s, n, m);
-            dense::solve_lower_in_place(&l, m, &mut st, n);
+            solve_lower(&l, m, &mut st, n);
             // A - B R^{-1} S' = A - bt' st;  Q - S R^{-1} S' = Q - st' st.
             dense::gemm(&mut a, true, -1.0, &bt, Op::T, &st, Op::N, n, n, m);
             dense::gemm(&mut q, true, -1.0, &st, Op::T, &st, Op::N, n, n, m);
             dense::symmetrize_in_place(&mut q, n);
         }
-        Ok(Transformed { a, q, g, shift })
+        Ok(Transformed { a, q, g, bt, shift })
+    }
+}
+
+/// Overwrites the `m x nrhs` matrix `b` with $L^{-1} b$ (`l` lower triangular): our loops
+/// below [`FAER_THRESHOLD`], faer's blocked solve from it on (at `m = 64`, `nrhs = 256`
+/// the loops cost 9 M instructions, callgrind).
+fn solve_lower(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
+    if m < FAER_THRESHOLD {
+        dense::solve_lower_in_place(l, m, b, nrhs);
+    } else {
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            MatRef::from_column_major_slice(l, m, m),
+            faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+            faer::Par::Seq,
+        );
+    }
+}
+
+/// Overwrites the `m x nrhs` matrix `b` with $L^{-T} b$, as [`solve_lower`].
+fn solve_lower_transpose(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
+    if m < FAER_THRESHOLD {
+        dense::solve_lower_transpose_in_place(l, m, b, nrhs);
+    } else {
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            MatRef::from_column_major_slice(l, m, m).transpose(),
+            faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+            faer::Par::Seq,
+        );
     }
 }
 
@@ -551,6 +581,15 @@ fn doubling(
     };
     let mut iterations = 0;
     let mut prev_change = f64::INFINITY;
+    // A rank-m G_0 makes the first step cheap (Woodbury) when H_0 is definite.
+    if early_stop
+        && 3 * p.m <= n
+        && params.max_iterations > 0
+        && let Some(change) = low_rank_first_step(p, t, c, w)
+    {
+        iterations = 1;
+        prev_change = change;
+    }
     while iterations < params.max_iterations {
         iterations += 1;
         // W = I + G H.
@@ -617,6 +656,109 @@ fn doubling(
         iterations,
         scaling: c,
     })
+}
+
+/// The first doubling step by the Sherman-Morrison-Woodbury formula, for $G_0 = c\,B_t^T B_t$
+/// of rank $m \le n / 3$ and $H_0 = \hat Q / c \succ 0$: with $P = H_0 B_c$, $B_c = \sqrt c\,
+/// B_t^T$ and $M = I_m + B_c^T P \succ 0$ ($m \times m$, eigenvalues at least one),
+/// $(I + G_0 H_0)^{-1} = I - B_c M^{-1} P^T$, so
+/// $Y_1 = A - B_c M^{-1} P^T A$ and $A Y_2 A^T = (A B_c) M^{-1} (A B_c)^T$: about
+/// $6 n^3$ flops at $m = n/4$ against $14.7 n^3$ for the general step (which needs an
+/// $n \times n$ LU and a solve with $2n$ right-hand sides). Updates `w.ak`, `w.gk`, `w.hk`
+/// as the general step does and returns the relative change of $H$, or `None` (nothing
+/// changed) if $M$ is not numerically positive definite.
+fn low_rank_first_step(p: &Problem, t: &Transformed, c: f64, w: &mut Work) -> Option<f64> {
+    let (n, m) = (p.n, p.m);
+    let nn = n * n;
+    // Bc = sqrt(c) bt' (n x m).
+    let sc = c.sqrt();
+    let mut bc = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            bc[i + j * n] = sc * t.bt[j + i * m];
+        }
+    }
+    let mut pm = vec![0.0; n * m];
+    dense::gemm(&mut pm, false, 1.0, &w.hk, Op::N, &bc, Op::N, n, m, n);
+    let mut mm = vec![0.0; m * m];
+    dense::gemm(&mut mm, false, 1.0, &bc, Op::T, &pm, Op::N, m, m, n);
+    for i in 0..m {
+        mm[i + i * m] += 1.0;
+    }
+    dense::symmetrize_in_place(&mut mm, m);
+    let llt = SpdSolver::new(&mm, m)?;
+    // Y1 = A - Bc M^{-1} P'A, into the first half of rhs.
+    let mut pa = vec![0.0; m * n];
+    dense::gemm(&mut pa, false, 1.0, &pm, Op::T, &w.ak, Op::N, m, n, n);
+    llt.solve_in_place(&mut pa, n);
+    let (y1, rest) = w.rhs.split_at_mut(nn);
+    y1.copy_from_slice(&w.ak);
+    dense::gemm(y1, true, -1.0, &bc, Op::N, &pa, Op::N, n, n, m);
+    // G += (A Bc) M^{-1} (A Bc)'.
+    let mut ab = vec![0.0; n * m];
+    dense::gemm(&mut ab, false, 1.0, &w.ak, Op::N, &bc, Op::N, n, m, n);
+    let z = &mut rest[..m * n];
+    for j in 0..n {
+        for i in 0..m {
+            z[i + j * m] = ab[j + i * n];
+        }
+    }
+    llt.solve_in_place(z, n);
+    gemm_symmetric(&mut w.gk, true, 1.0, &ab, Op::N, z, Op::N, n, m);
+    // H += A' H Y1; A = A Y1.
+    let y1 = &w.rhs[..nn];
+    dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
+    gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
+    for i in 0..nn {
+        w.hk[i] += w.t2[i];
+    }
+    if n < FAER_THRESHOLD {
+        dense::symmetrize_in_place(&mut w.hk, n);
+    }
+    dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
+    std::mem::swap(&mut w.ak, &mut w.t1);
+    let hn = dense::norm1(&w.hk, n, n);
+    let d = dense::norm1(&w.t2, n, n);
+    Some(if hn > 0.0 { d / hn } else { d })
+}
+
+/// Cholesky solver of a small symmetric positive definite system: our kernels below
+/// [`FAER_THRESHOLD`], faer's from it on.
+enum SpdSolver {
+    Small { l: Vec<f64>, m: usize },
+    Large(faer::linalg::solvers::Llt<f64>),
+}
+
+impl SpdSolver {
+    fn new(a: &[f64], m: usize) -> Option<Self> {
+        if m < FAER_THRESHOLD {
+            let mut l = vec![0.0; m * m];
+            dense::cholesky(&mut l, a, m).ok()?;
+            Some(Self::Small { l, m })
+        } else {
+            MatRef::from_column_major_slice(a, m, m)
+                .llt(faer::Side::Lower)
+                .ok()
+                .map(Self::Large)
+        }
+    }
+
+    /// Overwrites the `m x nrhs` matrix `b` with $A^{-1} b$.
+    fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
+        match self {
+            Self::Small { l, m } => {
+                dense::solve_lower_in_place(l, *m, b, nrhs);
+                dense::solve_lower_transpose_in_place(l, *m, b, nrhs);
+            }
+            Self::Large(llt) => {
+                let m = llt.L().nrows();
+                faer::linalg::solvers::Solve::solve_in_place(
+                    llt,
+                    faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+                );
+            }
+        }
+    }
 }
 
 /// Bound on the next relative change of $H$ below which the doubling hands over to the
@@ -690,8 +832,8 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
             w.k[i + j * m] = w.tm[j + i * n];
         }
     }
-    dense::solve_lower_in_place(&w.chol, m, &mut w.k, n);
-    dense::solve_lower_transpose_in_place(&w.chol, m, &mut w.k, n);
+    solve_lower(&w.chol, m, &mut w.k, n);
+    solve_lower_transpose(&w.chol, m, &mut w.k, n);
     // Residual Q + A'XA - X - T K.
     // A'XA and T K = T (R + B'XB)^{-1} T' are symmetric.
     dense::gemm(&mut w.xa, false, 1.0, x, Op::N, &p.a, Op::N, n, n, n);
@@ -1381,6 +1523,59 @@ mod tests {
         let a = Mat::from_fn(n, n, |_, _| scale * draw());
         let b = Mat::from_fn(n, m, |_, _| draw());
         (a, b)
+    }
+
+    #[test]
+    fn low_rank_first_step_matches_the_general_step() {
+        // Against the step formed with faer's dense inverse of I + G H; tolerance 1e-13
+        // relative (Frobenius) for A, G and H, both below and above FAER_THRESHOLD.
+        for n in [12, 40] {
+            let (a, b) = benchmark_system(n);
+            let m = b.ncols();
+            let q = Mat::from_fn(n, n, |i, j| {
+                if i == j {
+                    2.0
+                } else {
+                    0.1 / (1 + i + j) as f64
+                }
+            });
+            let r = Mat::from_fn(m, m, |i, j| if i == j { 1.5 } else { 0.2 });
+            let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+            let t = p.transform().unwrap();
+            let c = 0.7;
+            let mut w = Work::new(n, m);
+            w.ak.copy_from_slice(&t.a);
+            for i in 0..n * n {
+                w.gk[i] = c * t.g[i];
+                w.hk[i] = t.q[i] / c;
+            }
+            let (a0, g0, h0) = (
+                dense::to_mat(&w.ak, n, n),
+                dense::to_mat(&w.gk, n, n),
+                dense::to_mat(&w.hk, n, n),
+            );
+            let change = low_rank_first_step(&p, &t, c, &mut w).unwrap();
+            let mut winv = Mat::<f64>::identity(n, n);
+            faer::linalg::solvers::Solve::solve_in_place(
+                &(Mat::<f64>::identity(n, n) + &g0 * &h0).partial_piv_lu(),
+                winv.as_mut(),
+            );
+            let want_a = &a0 * &winv * &a0;
+            let want_g = &g0 + &a0 * &winv * &g0 * a0.transpose();
+            let want_h = &h0 + a0.transpose() * &h0 * &winv * &a0;
+            for (name, got, want) in [
+                ("a", &w.ak, &want_a),
+                ("g", &w.gk, &want_g),
+                ("h", &w.hk, &want_h),
+            ] {
+                let got = dense::to_mat(got, n, n);
+                let err = (&got - want).norm_l2() / want.norm_l2();
+                assert!(err <= 1e-13, "n={n} {name}: {err:e}");
+            }
+            let want_change = dense::norm1(&dense::to_vec((&want_h - &h0).as_ref()), n, n)
+                / dense::norm1(&dense::to_vec(want_h.as_ref()), n, n);
+            assert!((change - want_change).abs() <= 1e-12 * want_change);
+        }
     }
 
     #[test]

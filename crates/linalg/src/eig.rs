@@ -9,7 +9,8 @@
 
 use crate::dense::{self, FAER_THRESHOLD};
 use crate::{LinalgError, check};
-use faer::{MatRef, c64};
+use faer::linalg::evd::SchurParams;
+use faer::{MatRef, Par, c64};
 
 /// Name of the small-order method in [`LinalgError::NoConvergence`].
 const METHOD_QR: &str = "eigenvalues (Francis QR)";
@@ -105,14 +106,7 @@ pub(crate) fn eigenvalues_in_place(
         return Ok(());
     }
     if n >= FAER_THRESHOLD {
-        let values = MatRef::from_column_major_slice(a, n, n)
-            .eigenvalues()
-            .map_err(|_| LinalgError::NoConvergence {
-                method: METHOD_FAER,
-                iterations: 0,
-                residual: f64::NAN,
-            })?;
-        out.extend(values.into_iter().map(|z| c64::new(z.re + 0.0, z.im + 0.0)));
+        faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n))?;
         out.sort_by(|x, y| order(x, modulus(x), y, modulus(y)));
         return Ok(());
     }
@@ -137,6 +131,58 @@ pub(crate) fn eigenvalues_in_place(
         francis_qr(out, h, n, ilo, ihi)?;
     }
     sort_small(out, scale);
+    Ok(())
+}
+
+/// Shifts per multishift QR sweep: faer's default, capped at [`MAX_SHIFTS`].
+extern "C" fn shift_count(dim: usize, active: usize) -> usize {
+    let faer_default = <SchurParams as faer::Auto<f64>>::auto().recommended_shift_count;
+    faer_default(dim, active).min(MAX_SHIFTS)
+}
+
+/// Aggressive-early-deflation window: faer's default, capped at [`MAX_SHIFTS`].
+extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
+    let faer_default = <SchurParams as faer::Auto<f64>>::auto().recommended_deflation_window;
+    faer_default(dim, active).min(MAX_SHIFTS)
+}
+
+/// Cap on faer's shift count and deflation window (its defaults are 32 and $n/\log_2 n$
+/// for orders 150..590). For eigenvalues only, fewer and smaller sweeps are faster here:
+/// order 256, best of 8 under load, 19.0-20.7 ms with the defaults, 14.4-16.7 ms with
+/// 8..16 shifts and windows; order 400: 92-95 ms against 78-81 ms with 16.
+const MAX_SHIFTS: usize = 16;
+
+/// Eigenvalues by faer (Hessenberg reduction, multishift QR with aggressive early
+/// deflation, eigenvalues only), sequential, appended to `out` unsorted.
+fn faer_eigenvalues(out: &mut Vec<c64>, a: MatRef<'_, f64>) -> Result<(), LinalgError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors, EvdParams};
+    let n = a.nrows();
+    let mut params = <EvdParams as faer::Auto<f64>>::auto();
+    params.schur.recommended_shift_count = shift_count;
+    params.schur.recommended_deflation_window = deflation_window;
+    let params: faer::Spec<EvdParams, f64> = faer::Spec::new(params);
+    let mut re = faer::diag::Diag::<f64>::zeros(n);
+    let mut im = faer::diag::Diag::<f64>::zeros(n);
+    let no = ComputeEigenvectors::No;
+    let mut buf = MemBuffer::new(evd::evd_scratch::<f64>(n, no, no, Par::Seq, params));
+    evd::evd_real(
+        a,
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        None,
+        Par::Seq,
+        MemStack::new(&mut buf),
+        params,
+    )
+    .map_err(|_| LinalgError::NoConvergence {
+        method: METHOD_FAER,
+        iterations: 0,
+        residual: f64::NAN,
+    })?;
+    let (re, im) = (re.column_vector(), im.column_vector());
+    out.extend((0..n).map(|i| c64::new(re[i] + 0.0, im[i] + 0.0)));
     Ok(())
 }
 
@@ -1021,6 +1067,19 @@ mod tests {
         assert_eq!(a.nrows(), 30);
         assert!(a.nrows() >= FAER_THRESHOLD);
         check(&eig(&a), &want, 1e-10);
+    }
+
+    #[test]
+    fn order_200_with_capped_shifts_matches_known_spectrum() {
+        // Through the multishift QR with aggressive early deflation and the capped
+        // shift count (orders from 150 on). Known spectrum; tolerance 1e-9.
+        let reals: Vec<f64> = (0..150).map(|k| 1.2 - 0.015 * k as f64).collect();
+        let pairs: Vec<(f64, f64)> = (0..25)
+            .map(|k| (0.04 * k as f64 - 0.5, 0.2 + 0.03 * k as f64))
+            .collect();
+        let (a, want) = similar(&reals, &pairs, 5);
+        assert_eq!(a.nrows(), 200);
+        check(&eig(&a), &want, 1e-9);
     }
 
     #[test]

@@ -23,7 +23,8 @@ pub struct DareParams {
     /// arithmetic and its rounding noise, amplified by the Newton step, limits what a
     /// step can gain; default `1e-14`. Each step costs about as much as one doubling
     /// step. When it is at most `1e-12` (and refinement is allowed), the doubling hands
-    /// over to the refinement about one step before its own convergence (see [`dare`]).
+    /// over to the refinement about one step before its own convergence for orders
+    /// above 64 (see [`dare`]).
     pub refine_uncompensated_above: f64,
     /// Largest relative residual [`dare`] accepts; default `1e-9`. Above it, the solver
     /// reports [`LinalgError::NoConvergence`] rather than return a doubtful `X`.
@@ -144,7 +145,7 @@ pub struct DareCondition {
 /// correction $X \leftarrow X + \Delta$, $\Delta = A_c^T \Delta A_c + \mathcal{R}(X)$
 /// (Hewer 1971), each step kept only if it lowers the residual. For positive definite
 /// $\hat Q$ the doubling stops as soon as a bound on its next increment is below rounding;
-/// above order 32 it stops earlier, once that bound is below $10^{-6}$ (a true relative
+/// above order 64 it stops earlier, once that bound is below $10^{-6}$ (a true relative
 /// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
 /// takes the solution to rounding level.
 ///
@@ -566,15 +567,15 @@ fn doubling(
     // With Q_hat positive definite every H_k is, and the next increment of H is bounded
     // by the current A_k (see `next_change_bound`). So the doubling can stop when that
     // bound is below an ulp instead of taking one more step to see the increment vanish;
-    // and from order COMPENSATED_UP_TO on, where a Newton step with the plain residual is
-    // cheaper than a doubling step and runs anyway whenever the doubling residual exceeds
-    // about 1e-14, it stops once the next step would change H by less than
+    // and above order HANDOVER_FROM, where a Newton step with the plain residual costs
+    // less than the doubling step it replaces and runs anyway because the doubling
+    // residual exceeds 1e-14, it stops once the next step would change H by less than
     // `HANDOVER_TO_NEWTON` and leaves the last digits to the quadratically convergent
     // Newton refinement (from a relative error near 1e-11 one step reaches rounding).
     let early_stop = positive_definite(&t.q, n, &mut w.t1);
     let newton_follows =
         params.max_refinement_steps > 0 && params.refine_uncompensated_above <= 1e-12;
-    let stop_below = if n > COMPENSATED_UP_TO && newton_follows {
+    let stop_below = if n > HANDOVER_FROM && newton_follows {
         HANDOVER_TO_NEWTON
     } else {
         f64::EPSILON
@@ -762,11 +763,20 @@ impl SpdSolver {
 }
 
 /// Bound on the next relative change of $H$ below which the doubling hands over to the
-/// Newton refinement for orders above [`COMPENSATED_UP_TO`] (see [`doubling`]). The bound
+/// Newton refinement for orders above [`HANDOVER_FROM`] (see [`doubling`]). The bound
 /// overestimates the change by about $10^3$ on the benchmark systems (bound $4 \cdot
 /// 10^{-8}$, change $10^{-11}$ at $n = 256$), so this hands over at a true change
 /// near $10^{-10}$ or below.
 const HANDOVER_TO_NEWTON: f64 = 1e-6;
+
+/// Order above which the doubling hands over to Newton (measured on the benchmark
+/// systems, best of 400 or 60 runs): at $n = 64$ six doubling steps reach a residual of
+/// $4 \cdot 10^{-15}$ and no Newton step is needed, and handing over costs time (1.92 ms
+/// against 1.71 ms); at $n = 128$ and $256$ the Newton step runs either way and handing
+/// over saves a doubling step (9.4-10.7 ms against 10.2-10.5 ms at $n = 128$). Must be at
+/// least [`COMPENSATED_UP_TO`]: below it the refinement always runs, with the
+/// compensated residual, from a converged doubling.
+const HANDOVER_FROM: usize = 64;
 
 /// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
 /// definite); `scratch` (`n x n`) is overwritten for small orders.
@@ -1580,13 +1590,14 @@ mod tests {
 
     #[test]
     fn benchmark_system_n64_agrees_with_the_previous_algorithm() {
-        // Checksums of X as returned before the symmetric products and the hand-over
-        // from the doubling to Newton (commit 3661158: 7 doubling steps, no refinement,
+        // Checksums of X as returned before the symmetric products, the bound-based stop
+        // and the Woodbury first step (commit 3661158: 7 doubling steps, no refinement,
         // relative residual 6.9e-15), printed to 17 digits. That X was 2.4e-14 (relative,
         // Frobenius) from a reference refined with the compensated residual, whose
         // checksums differ from these by at most 3e-15 of their scale; the new X is
-        // 1.9e-15 from it. Tolerance: 2e-14 of each checksum's scale (the sum of the
-        // absolute values it adds up), and the residual no larger than before.
+        // 1.3e-14 from it (6 steps, residual 4.3e-15). Tolerance: 2e-14 of each
+        // checksum's scale (the sum of the absolute values it adds up), and the residual
+        // no larger than before.
         let n = 64;
         let (a, b) = benchmark_system(n);
         let q = Mat::<f64>::identity(n, n);

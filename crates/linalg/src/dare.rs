@@ -585,6 +585,7 @@ fn doubling(
     // A rank-m G_0 makes the first step cheap (Woodbury) when H_0 is definite.
     if early_stop
         && 3 * p.m <= n
+        && n >= LOW_RANK_FROM
         && params.max_iterations > 0
         && let Some(change) = low_rank_first_step(p, t, c, w)
     {
@@ -777,6 +778,12 @@ const HANDOVER_TO_NEWTON: f64 = 1e-6;
 /// least [`COMPENSATED_UP_TO`]: below it the refinement always runs, with the
 /// compensated residual, from a converged doubling.
 const HANDOVER_FROM: usize = 64;
+
+/// Order from which the first doubling step uses the Woodbury form
+/// ([`low_rank_first_step`]). Below it the general step, with its kernels specialized for
+/// orders 2..=8, is cheaper: `dare/paper` (n = 4, m = 1) takes 161.7 k instructions with
+/// the Woodbury step and 159.1 k without (callgrind).
+const LOW_RANK_FROM: usize = 8;
 
 /// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
 /// definite); `scratch` (`n x n`) is overwritten for small orders.

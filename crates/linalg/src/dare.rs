@@ -1,8 +1,8 @@
 //! The discrete algebraic Riccati equation
 //! $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$.
 
-use crate::dense::{self, Lu, Op};
-use crate::stein::{SmithWork, smith_in_place};
+use crate::dense::{self, FAER_THRESHOLD, Lu, Op};
+use crate::stein::{SmithWork, gemm_symmetric, smith_in_place, smith_symmetric_in_place};
 use crate::{LinalgError, check, eig};
 use faer::{Mat, MatRef, c64};
 
@@ -21,8 +21,10 @@ pub struct DareParams {
     pub refine_above: f64,
     /// The same threshold for orders above 32, where the residual is evaluated in plain
     /// arithmetic and its rounding noise, amplified by the Newton step, limits what a
-    /// step can gain; default `1e-14`. Each step costs about as much as two doubling
-    /// steps.
+    /// step can gain; default `1e-14`. Each step costs about as much as one doubling
+    /// step. When it is at most `1e-12` (and refinement is allowed), the doubling hands
+    /// over to the refinement about one step before its own convergence for orders
+    /// above 64 (see [`dare`]).
     pub refine_uncompensated_above: f64,
     /// Largest relative residual [`dare`] accepts; default `1e-9`. Above it, the solver
     /// reports [`LinalgError::NoConvergence`] rather than return a doubtful `X`.
@@ -141,7 +143,11 @@ pub struct DareCondition {
 /// eliminated and the weights balanced, quadratically convergent, needing no inverse of
 /// $A$; then, when the residual exceeds [`DareParams::refine_above`], Newton-Hewer defect
 /// correction $X \leftarrow X + \Delta$, $\Delta = A_c^T \Delta A_c + \mathcal{R}(X)$
-/// (Hewer 1971), each step kept only if it lowers the residual.
+/// (Hewer 1971), each step kept only if it lowers the residual. For positive definite
+/// $\hat Q$ the doubling stops as soon as a bound on its next increment is below rounding;
+/// above order 64 it stops earlier, once that bound is below $10^{-6}$ (a true relative
+/// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
+/// takes the solution to rounding level.
 ///
 /// ```
 /// use faer::mat;
@@ -289,6 +295,8 @@ struct Transformed {
     a: Vec<f64>,
     q: Vec<f64>,
     g: Vec<f64>,
+    /// The factor $L^{-1} B^T$ (`m x n`, $R = L L^T$) with $G$ = `bt' bt`.
+    bt: Vec<f64>,
     /// $\alpha$ of the shift $X = \alpha I + Y$ (zero when $R$ is well conditioned).
     shift: f64,
 }
@@ -424,20 +432,48 @@ impl Problem {
         }
         // bt = L^{-1} B'  (m x n), so G = bt' bt = B R^{-1} B'.
         let mut bt = transpose(&self.b, n, m);
-        dense::solve_lower_in_place(&l, m, &mut bt, n);
+        solve_lower(&l, m, &mut bt, n);
         let mut g = vec![0.0; n * n];
         dense::gemm(&mut g, false, 1.0, &bt, Op::T, &bt, Op::N, n, n, m);
         dense::symmetrize_in_place(&mut g, n);
         let mut a = self.a.clone();
         if let Some(s) = &s {
             let mut st = transpose(s, n, m);
-            dense::solve_lower_in_place(&l, m, &mut st, n);
+            solve_lower(&l, m, &mut st, n);
             // A - B R^{-1} S' = A - bt' st;  Q - S R^{-1} S' = Q - st' st.
             dense::gemm(&mut a, true, -1.0, &bt, Op::T, &st, Op::N, n, n, m);
             dense::gemm(&mut q, true, -1.0, &st, Op::T, &st, Op::N, n, n, m);
             dense::symmetrize_in_place(&mut q, n);
         }
-        Ok(Transformed { a, q, g, shift })
+        Ok(Transformed { a, q, g, bt, shift })
+    }
+}
+
+/// Overwrites the `m x nrhs` matrix `b` with $L^{-1} b$ (`l` lower triangular): our loops
+/// below [`FAER_THRESHOLD`], faer's blocked solve from it on (at `m = 64`, `nrhs = 256`
+/// the loops cost 9 M instructions, callgrind).
+fn solve_lower(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
+    if m < FAER_THRESHOLD {
+        dense::solve_lower_in_place(l, m, b, nrhs);
+    } else {
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            MatRef::from_column_major_slice(l, m, m),
+            faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+            faer::Par::Seq,
+        );
+    }
+}
+
+/// Overwrites the `m x nrhs` matrix `b` with $L^{-T} b$, as [`solve_lower`].
+fn solve_lower_transpose(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
+    if m < FAER_THRESHOLD {
+        dense::solve_lower_transpose_in_place(l, m, b, nrhs);
+    } else {
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            MatRef::from_column_major_slice(l, m, m).transpose(),
+            faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+            faer::Par::Seq,
+        );
     }
 }
 
@@ -532,8 +568,34 @@ fn doubling(
         w.gk[i] = c * t.g[i];
         w.hk[i] = t.q[i] / c;
     }
+    // With Q_hat positive definite every H_k is, and the next increment of H is bounded
+    // by the current A_k (see `next_change_bound`). So the doubling can stop when that
+    // bound is below an ulp instead of taking one more step to see the increment vanish;
+    // and above order HANDOVER_FROM, where a Newton step with the plain residual costs
+    // less than the doubling step it replaces and runs anyway because the doubling
+    // residual exceeds 1e-14, it stops once the next step would change H by less than
+    // `HANDOVER_TO_NEWTON` and leaves the last digits to the quadratically convergent
+    // Newton refinement (from a relative error near 1e-11 one step reaches rounding).
+    let early_stop = positive_definite(&t.q, n, &mut w.t1);
+    let newton_follows =
+        params.max_refinement_steps > 0 && params.refine_uncompensated_above <= 1e-12;
+    let stop_below = if n > HANDOVER_FROM && newton_follows {
+        HANDOVER_TO_NEWTON
+    } else {
+        f64::EPSILON
+    };
     let mut iterations = 0;
     let mut prev_change = f64::INFINITY;
+    // A rank-m G_0 makes the first step cheap (Woodbury) when H_0 is definite.
+    if early_stop
+        && 3 * p.m <= n
+        && n >= LOW_RANK_FROM
+        && params.max_iterations > 0
+        && let Some(change) = low_rank_first_step(p, t, c, w)
+    {
+        iterations = 1;
+        prev_change = change;
+    }
     while iterations < params.max_iterations {
         iterations += 1;
         // W = I + G H.
@@ -553,17 +615,19 @@ fn doubling(
         w.rhs[nn..].copy_from_slice(&w.gk);
         w.lu.solve_in_place(&mut w.rhs, 2 * n);
         let (y1, y2) = w.rhs.split_at(nn);
-        // G += A Y2 A'.
+        // G += A Y2 A' (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y2, Op::N, n, n, n);
-        dense::gemm(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n, n);
-        dense::symmetrize_in_place(&mut w.gk, n);
-        // H += A' H Y1 (increment kept in t2 to measure it).
+        gemm_symmetric(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n);
+        // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
+        // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
-        dense::gemm(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n, n);
+        gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
         for i in 0..nn {
             w.hk[i] += w.t2[i];
         }
-        dense::symmetrize_in_place(&mut w.hk, n);
+        if n < FAER_THRESHOLD {
+            dense::symmetrize_in_place(&mut w.hk, n);
+        }
         // A = A Y1.
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
         std::mem::swap(&mut w.ak, &mut w.t1);
@@ -583,6 +647,9 @@ fn doubling(
         if w.ak.iter().all(|&v| v == 0.0) {
             break;
         }
+        if early_stop && change < 1e-3 && next_change_bound(&w.ak, n) <= stop_below {
+            break;
+        }
         prev_change = change;
     }
     let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
@@ -595,6 +662,165 @@ fn doubling(
         iterations,
         scaling: c,
     })
+}
+
+/// The first doubling step by the Sherman-Morrison-Woodbury formula, for $G_0 = c\,B_t^T B_t$
+/// of rank $m \le n / 3$ and $H_0 = \hat Q / c \succ 0$: with $P = H_0 B_c$, $B_c = \sqrt c\,
+/// B_t^T$ and $M = I_m + B_c^T P \succ 0$ ($m \times m$, eigenvalues at least one),
+/// $(I + G_0 H_0)^{-1} = I - B_c M^{-1} P^T$, so
+/// $Y_1 = A - B_c M^{-1} P^T A$ and $A Y_2 A^T = (A B_c) M^{-1} (A B_c)^T$: about
+/// $6 n^3$ flops at $m = n/4$ against $14.7 n^3$ for the general step (which needs an
+/// $n \times n$ LU and a solve with $2n$ right-hand sides). Updates `w.ak`, `w.gk`, `w.hk`
+/// as the general step does and returns the relative change of $H$, or `None` (nothing
+/// changed) if $M$ is not numerically positive definite.
+fn low_rank_first_step(p: &Problem, t: &Transformed, c: f64, w: &mut Work) -> Option<f64> {
+    let (n, m) = (p.n, p.m);
+    let nn = n * n;
+    // Bc = sqrt(c) bt' (n x m).
+    let sc = c.sqrt();
+    let mut bc = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            bc[i + j * n] = sc * t.bt[j + i * m];
+        }
+    }
+    let mut pm = vec![0.0; n * m];
+    dense::gemm(&mut pm, false, 1.0, &w.hk, Op::N, &bc, Op::N, n, m, n);
+    let mut mm = vec![0.0; m * m];
+    dense::gemm(&mut mm, false, 1.0, &bc, Op::T, &pm, Op::N, m, m, n);
+    for i in 0..m {
+        mm[i + i * m] += 1.0;
+    }
+    dense::symmetrize_in_place(&mut mm, m);
+    let llt = SpdSolver::new(&mm, m)?;
+    // Y1 = A - Bc M^{-1} P'A, into the first half of rhs.
+    let mut pa = vec![0.0; m * n];
+    dense::gemm(&mut pa, false, 1.0, &pm, Op::T, &w.ak, Op::N, m, n, n);
+    llt.solve_in_place(&mut pa, n);
+    let (y1, rest) = w.rhs.split_at_mut(nn);
+    y1.copy_from_slice(&w.ak);
+    dense::gemm(y1, true, -1.0, &bc, Op::N, &pa, Op::N, n, n, m);
+    // G += (A Bc) M^{-1} (A Bc)'.
+    let mut ab = vec![0.0; n * m];
+    dense::gemm(&mut ab, false, 1.0, &w.ak, Op::N, &bc, Op::N, n, m, n);
+    let z = &mut rest[..m * n];
+    for j in 0..n {
+        for i in 0..m {
+            z[i + j * m] = ab[j + i * n];
+        }
+    }
+    llt.solve_in_place(z, n);
+    gemm_symmetric(&mut w.gk, true, 1.0, &ab, Op::N, z, Op::N, n, m);
+    // H += A' H Y1; A = A Y1.
+    let y1 = &w.rhs[..nn];
+    dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
+    gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
+    for i in 0..nn {
+        w.hk[i] += w.t2[i];
+    }
+    if n < FAER_THRESHOLD {
+        dense::symmetrize_in_place(&mut w.hk, n);
+    }
+    dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
+    std::mem::swap(&mut w.ak, &mut w.t1);
+    let hn = dense::norm1(&w.hk, n, n);
+    let d = dense::norm1(&w.t2, n, n);
+    Some(if hn > 0.0 { d / hn } else { d })
+}
+
+/// Cholesky solver of a small symmetric positive definite system: our kernels below
+/// [`FAER_THRESHOLD`], faer's from it on.
+enum SpdSolver {
+    Small { l: Vec<f64>, m: usize },
+    Large(faer::linalg::solvers::Llt<f64>),
+}
+
+impl SpdSolver {
+    fn new(a: &[f64], m: usize) -> Option<Self> {
+        if m < FAER_THRESHOLD {
+            let mut l = vec![0.0; m * m];
+            dense::cholesky(&mut l, a, m).ok()?;
+            Some(Self::Small { l, m })
+        } else {
+            MatRef::from_column_major_slice(a, m, m)
+                .llt(faer::Side::Lower)
+                .ok()
+                .map(Self::Large)
+        }
+    }
+
+    /// Overwrites the `m x nrhs` matrix `b` with $A^{-1} b$.
+    fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
+        match self {
+            Self::Small { l, m } => {
+                dense::solve_lower_in_place(l, *m, b, nrhs);
+                dense::solve_lower_transpose_in_place(l, *m, b, nrhs);
+            }
+            Self::Large(llt) => {
+                let m = llt.L().nrows();
+                faer::linalg::solvers::Solve::solve_in_place(
+                    llt,
+                    faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+                );
+            }
+        }
+    }
+}
+
+/// Bound on the next relative change of $H$ below which the doubling hands over to the
+/// Newton refinement for orders above [`HANDOVER_FROM`] (see [`doubling`]). The bound
+/// overestimates the change by about $10^3$ on the benchmark systems (bound $4 \cdot
+/// 10^{-8}$, change $10^{-11}$ at $n = 256$), so this hands over at a true change
+/// near $10^{-10}$ or below.
+const HANDOVER_TO_NEWTON: f64 = 1e-6;
+
+/// Order above which the doubling hands over to Newton (measured on the benchmark
+/// systems, best of 400 or 60 runs): at $n = 64$ six doubling steps reach a residual of
+/// $4 \cdot 10^{-15}$ and no Newton step is needed, and handing over costs time (1.92 ms
+/// against 1.71 ms); at $n = 128$ and $256$ the Newton step runs either way and handing
+/// over saves a doubling step (9.4-10.7 ms against 10.2-10.5 ms at $n = 128$). Must be at
+/// least [`COMPENSATED_UP_TO`]: below it the refinement always runs, with the
+/// compensated residual, from a converged doubling.
+const HANDOVER_FROM: usize = 64;
+
+/// Order from which the first doubling step uses the Woodbury form
+/// ([`low_rank_first_step`]). Below it the general step, with its kernels specialized for
+/// orders 2..=8, is cheaper: `dare/paper` (n = 4, m = 1) takes 161.7 k instructions with
+/// the Woodbury step and 159.1 k without (callgrind).
+const LOW_RANK_FROM: usize = 8;
+
+/// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
+/// definite); `scratch` (`n x n`) is overwritten for small orders.
+fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
+    if n < FAER_THRESHOLD {
+        dense::cholesky(&mut scratch[..n * n], q, n).is_ok()
+    } else {
+        MatRef::from_column_major_slice(q, n, n)
+            .llt(faer::Side::Lower)
+            .is_ok()
+    }
+}
+
+/// Bound on the relative change $\|H' - H\|_1 / \|H'\|_1$ that the next doubling step
+/// would make, from the current iterate $A$ alone; valid when $\hat Q \succ 0$.
+///
+/// The increment is $A^T S A$ with $S = H (I + G H)^{-1} = (H^{-1} + G)^{-1}$. From
+/// $\hat Q \succ 0$ and $G_0 \succeq 0$ every $G \succeq 0$ and $H \succ 0$, and the $H$
+/// increase, so $0 \prec S \preceq H \preceq H'$. Hence
+/// $\|A^T S A\|_1 \le \sqrt n \|A\|_2^2 \|H'\|_2 \le \sqrt n \|A\|_2^2 \|H'\|_1$, with
+/// $\|A\|_2^2 \le \min(\|A\|_F^2, \|A\|_1 \|A\|_\infty)$.
+fn next_change_bound(a: &[f64], n: usize) -> f64 {
+    let norm1 = dense::norm1(a, n, n);
+    let mut row_sums = 0.0_f64;
+    for i in 0..n {
+        let mut s = 0.0;
+        for j in 0..n {
+            s += a[i + j * n].abs();
+        }
+        row_sums = row_sums.max(s);
+    }
+    let fro = dense::norm_fro(a);
+    (n as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
 }
 
 /// Gain and relative residual at a candidate `x`; leaves `k`, `res` in `w`.
@@ -627,13 +853,19 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
             w.k[i + j * m] = w.tm[j + i * n];
         }
     }
-    dense::solve_lower_in_place(&w.chol, m, &mut w.k, n);
-    dense::solve_lower_transpose_in_place(&w.chol, m, &mut w.k, n);
+    solve_lower(&w.chol, m, &mut w.k, n);
+    solve_lower_transpose(&w.chol, m, &mut w.k, n);
     // Residual Q + A'XA - X - T K.
+    // A'XA and T K = T (R + B'XB)^{-1} T' are symmetric.
     dense::gemm(&mut w.xa, false, 1.0, x, Op::N, &p.a, Op::N, n, n, n);
-    dense::gemm(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n, n);
+    if n < FAER_THRESHOLD {
+        dense::gemm(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n, n);
+        dense::gemm(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, n, m);
+    } else {
+        gemm_symmetric(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n);
+        gemm_symmetric(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, m);
+    }
     let axa = dense::norm_fro(&w.res);
-    dense::gemm(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, n, m);
     let tk = dense::norm_fro(&w.t1);
     for i in 0..n * n {
         w.res[i] += p.q[i] - x[i] - w.t1[i];
@@ -824,8 +1056,15 @@ fn finish(
         for _ in 0..params.max_refinement_steps {
             closed_loop(&mut ac, p, &best_k);
             delta.copy_from_slice(&best_res);
-            // The correction is tiny next to X: six correct digits of it are plenty.
-            smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+            if n <= COMPENSATED_UP_TO {
+                // The correction is tiny next to X: six correct digits of it are plenty.
+                smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+            } else {
+                // Only its part above rounding in X matters: stop when the neglected
+                // tail is below a tenth of an ulp of X (in norm).
+                let abs_tol = f64::EPSILON * dense::norm1(&x, n, n);
+                smith_symmetric_in_place(&mut delta, &ac, Op::T, n, abs_tol, &mut w.smith);
+            }
             // A correction below a quarter ulp of X changes nothing once added.
             if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(&x, n, n) {
                 break;
@@ -1291,6 +1530,131 @@ mod tests {
             Err(LinalgError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 3),
             other => panic!("expected NoConvergence, got {other:?}"),
         }
+    }
+
+    /// The `dare/random_n64` benchmark system (`benches/linalg.rs`: seed 20261212 + n,
+    /// entries of A N(0, 1.44 / n), B N(0, 1), m = n / 4, Q = I, R = I).
+    fn benchmark_system(n: usize) -> (Mat<f64>, Mat<f64>) {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20261212 + n as u64);
+        let m = (n / 4).max(1);
+        let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
+        let scale = 1.2 / (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |_, _| scale * draw());
+        let b = Mat::from_fn(n, m, |_, _| draw());
+        (a, b)
+    }
+
+    #[test]
+    fn low_rank_first_step_matches_the_general_step() {
+        // Against the step formed with faer's dense inverse of I + G H; tolerance 1e-13
+        // relative (Frobenius) for A, G and H, both below and above FAER_THRESHOLD.
+        for n in [12, 40] {
+            let (a, b) = benchmark_system(n);
+            let m = b.ncols();
+            let q = Mat::from_fn(n, n, |i, j| {
+                if i == j {
+                    2.0
+                } else {
+                    0.1 / (1 + i + j) as f64
+                }
+            });
+            let r = Mat::from_fn(m, m, |i, j| if i == j { 1.5 } else { 0.2 });
+            let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+            let t = p.transform().unwrap();
+            let c = 0.7;
+            let mut w = Work::new(n, m);
+            w.ak.copy_from_slice(&t.a);
+            for i in 0..n * n {
+                w.gk[i] = c * t.g[i];
+                w.hk[i] = t.q[i] / c;
+            }
+            let (a0, g0, h0) = (
+                dense::to_mat(&w.ak, n, n),
+                dense::to_mat(&w.gk, n, n),
+                dense::to_mat(&w.hk, n, n),
+            );
+            let change = low_rank_first_step(&p, &t, c, &mut w).unwrap();
+            let mut winv = Mat::<f64>::identity(n, n);
+            faer::linalg::solvers::Solve::solve_in_place(
+                &(Mat::<f64>::identity(n, n) + &g0 * &h0).partial_piv_lu(),
+                winv.as_mut(),
+            );
+            let want_a = &a0 * &winv * &a0;
+            let want_g = &g0 + &a0 * &winv * &g0 * a0.transpose();
+            let want_h = &h0 + a0.transpose() * &h0 * &winv * &a0;
+            for (name, got, want) in [
+                ("a", &w.ak, &want_a),
+                ("g", &w.gk, &want_g),
+                ("h", &w.hk, &want_h),
+            ] {
+                let got = dense::to_mat(got, n, n);
+                let err = (&got - want).norm_l2() / want.norm_l2();
+                assert!(err <= 1e-13, "n={n} {name}: {err:e}");
+            }
+            let want_change = dense::norm1(&dense::to_vec((&want_h - &h0).as_ref()), n, n)
+                / dense::norm1(&dense::to_vec(want_h.as_ref()), n, n);
+            assert!((change - want_change).abs() <= 1e-12 * want_change);
+        }
+    }
+
+    #[test]
+    fn benchmark_system_n64_agrees_with_the_previous_algorithm() {
+        // Checksums of X as returned before the symmetric products, the bound-based stop
+        // and the Woodbury first step (commit 3661158: 7 doubling steps, no refinement,
+        // relative residual 6.9e-15), printed to 17 digits. That X was 2.4e-14 (relative,
+        // Frobenius) from a reference refined with the compensated residual, whose
+        // checksums differ from these by at most 3e-15 of their scale; the new X is
+        // 1.3e-14 from it (6 steps, residual 4.3e-15). Tolerance: 2e-14 of each
+        // checksum's scale (the sum of the absolute values it adds up), and the residual
+        // no larger than before.
+        let n = 64;
+        let (a, b) = benchmark_system(n);
+        let q = Mat::<f64>::identity(n, n);
+        let r = Mat::<f64>::identity(n / 4, n / 4);
+        let sol = solve(a, b, q, r).unwrap();
+        let x = &sol.x;
+        let weight = |i: usize, j: usize| (1.0 + i as f64 + 2.0 * j as f64).sin();
+        let diag = |f: &dyn Fn(f64) -> f64| (0..n).map(|i| f(x[(i, i)])).sum::<f64>();
+        let all = |f: &dyn Fn(usize, usize) -> f64| {
+            (0..n)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .map(|(i, j)| f(i, j))
+                .sum::<f64>()
+        };
+        let checks = [
+            (
+                "trace",
+                diag(&|v| v),
+                diag(&|v| v.abs()),
+                301.86480032405166,
+            ),
+            ("frobenius", x.norm_l2(), x.norm_l2(), 59.986304784289466),
+            (
+                "weighted sum",
+                all(&|i, j| weight(i, j) * x[(i, j)]),
+                all(&|i, j| (weight(i, j) * x[(i, j)]).abs()),
+                39.66109436602282,
+            ),
+            ("x[0, 0]", x[(0, 0)], x[(0, 0)].abs(), 6.6473911889688315),
+            (
+                "x[63, 63]",
+                x[(63, 63)],
+                x[(63, 63)].abs(),
+                4.339434700691648,
+            ),
+            ("x[0, 1]", x[(0, 1)], x.norm_max(), 0.4760771314088029),
+        ];
+        for (name, got, scale, previous) in checks {
+            assert!(
+                (got - previous).abs() <= 2e-14 * scale,
+                "{name}: {got:e} vs previous {previous:e}"
+            );
+        }
+        assert!(sol.residual <= 6.91e-15, "residual {:e}", sol.residual);
+        let rho = sol.closed_loop_eigenvalues[0].norm();
+        assert!((rho - 0.666_737_228_625_636_7).abs() <= 1e-13, "rho {rho}");
     }
 
     #[test]

@@ -809,7 +809,8 @@ fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
 /// increase, so $0 \prec S \preceq H \preceq H'$. Hence
 /// $\|A^T S A\|_1 \le \sqrt n \|A\|_2^2 \|H'\|_2 \le \sqrt n \|A\|_2^2 \|H'\|_1$, with
 /// $\|A\|_2^2 \le \min(\|A\|_F^2, \|A\|_1 \|A\|_\infty)$.
-fn next_change_bound(a: &[f64], n: usize) -> f64 {
+#[inline]
+pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
     let norm1 = dense::norm1(a, n, n);
     let mut row_sums = 0.0_f64;
     for i in 0..n {

@@ -1,40 +1,27 @@
-//! Criterion benchmarks: `dlqr/paper` (the paper's eq. 22) and `lqg_step/paper` (one
-//! controller step with a filtering observer, eqs. 12-13 and 19). Compare `dlqr/paper`
-//! with lqg-linalg's `dare/paper`.
+//! Criterion benchmarks: `dlqr/paper` (the paper's eq. 22; compare with lqg-linalg's
+//! `dare/paper`), `lqg_step/paper` (one controller step with a filtering observer, eqs.
+//! 12-13 and 19) and `lqg_step/random_n{n}` (the same step on the random systems of the
+//! scaling study). The matrices, including the gains, come from the problem files of
+//! `cargo xtask bench-problems`, which the peers of `cargo xtask bench-compare` read too.
+
+#[path = "../../../xtask/src/bench_compare/problem_file.rs"]
+mod problem_file;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use faer::{Mat, mat};
+use faer::Mat;
 use lqg_control::{Lqg, ServoMap, dlqr};
-use lqg_estimation::{FilteringObserver, dlqe};
+use lqg_estimation::FilteringObserver;
+use serde_json::Value;
 use std::hint::black_box;
 
-/// The paper's continuous model, eq. (7), discretized by ZOH at h = 0.4.
-fn paper_model() -> (Mat<f64>, Mat<f64>) {
-    let a = [
-        [0.0, 1.0, 0.0, 0.0],
-        [0.0, -0.415, 0.0, -0.0111],
-        [0.0, 0.0, 0.0, 1.0],
-        [9.81, -1.430, 0.0, -0.0198],
-    ];
-    let b = [0.0, 6.27, 0.0, 9.81];
-    let aug = Mat::from_fn(5, 5, |i, j| match (i, j) {
-        (4, _) => 0.0,
-        (_, 4) => 0.4 * b[i],
-        _ => 0.4 * a[i][j],
-    });
-    let e = lqg_linalg::expm(aug.as_ref()).unwrap();
-    (
-        Mat::from_fn(4, 4, |i, j| e[(i, j)]),
-        Mat::from_fn(4, 1, |i, _| e[(i, 4)]),
-    )
-}
-
-/// A filtering observer ($\hat x = \bar x + M(y - C \bar x)$, $\bar x^+ = F \hat x + G u$)
-/// with row-major slices, as lqg-estimation's would be.
 fn bench_dlqr(c: &mut Criterion) {
-    let (f, g) = paper_model();
-    let q = Mat::<f64>::identity(4, 4);
-    let r = mat![[0.2]];
+    let p = &problem_file::load("paper");
+    let (f, g, q, r) = (
+        problem_file::mat(p, "discrete/f"),
+        problem_file::mat(p, "discrete/g"),
+        problem_file::mat(p, "lqr/q"),
+        problem_file::mat(p, "lqr/r"),
+    );
     c.bench_function("dlqr/paper", |bch| {
         bch.iter(|| {
             dlqr(
@@ -49,44 +36,62 @@ fn bench_dlqr(c: &mut Criterion) {
     });
 }
 
-fn bench_lqg_step(c: &mut Criterion) {
-    let (f, g) = paper_model();
-    let cm = mat![[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
-    // The paper's Kalman design, eqs. (15)-(17): dlqe(F, I, C, 0.01 I4, 0.01 I2).
-    let design = dlqe(
+/// The LQG servo of plant (F, G, C) with the problem file's `controller`, and the
+/// measurement and reference of its `step`.
+fn controller(
+    v: &Value,
+    f: Mat<f64>,
+    g: Mat<f64>,
+    cm: Mat<f64>,
+) -> (Lqg<FilteringObserver>, Vec<f64>, Vec<f64>) {
+    let cr = problem_file::mat(v, "controller/cr");
+    let servo = ServoMap::new(f.as_ref(), g.as_ref(), cr.as_ref(), None).unwrap();
+    let observer = FilteringObserver::new(
         f.as_ref(),
-        None,
+        g.as_ref(),
         cm.as_ref(),
-        (Mat::<f64>::identity(4, 4) * 0.01).as_ref(),
-        (Mat::<f64>::identity(2, 2) * 0.01).as_ref(),
-        None,
+        problem_file::mat(v, "controller/m").as_ref(),
+        &problem_file::vector(v, "controller/x0_prediction"),
     )
     .unwrap();
-    let k = dlqr(
-        f.as_ref(),
-        g.as_ref(),
-        Mat::identity(4, 4).as_ref(),
-        mat![[0.2]].as_ref(),
-        None,
-    )
-    .unwrap()
-    .k;
-    let servo = ServoMap::new(
-        f.as_ref(),
-        g.as_ref(),
-        mat![[0.0, 0.0, 1.0, 0.0]].as_ref(),
-        None,
+    let lqg = Lqg::new(
+        observer,
+        problem_file::mat(v, "controller/l").as_ref(),
+        servo,
     )
     .unwrap();
-    let observer =
-        FilteringObserver::from_dlqe(f.as_ref(), g.as_ref(), cm.as_ref(), &design, &[0.0; 4])
-            .unwrap();
-    let mut lqg = Lqg::new(observer, k.as_ref(), servo).unwrap();
-    let y = [0.01, 50.0];
-    let r = [100.0];
+    (
+        lqg,
+        problem_file::vector(v, "step/y"),
+        problem_file::vector(v, "step/r"),
+    )
+}
+
+fn bench_lqg_step(c: &mut Criterion) {
+    let p = &problem_file::load("paper");
+    let (mut lqg, y, r) = controller(
+        p,
+        problem_file::mat(p, "discrete/f"),
+        problem_file::mat(p, "discrete/g"),
+        problem_file::mat(p, "discrete/c"),
+    );
     c.bench_function("lqg_step/paper", |bch| {
         bch.iter(|| lqg.step(black_box(&y), black_box(&r))[0])
     });
+    let mut group = c.benchmark_group("lqg_step");
+    for n in problem_file::SIZES {
+        let v = &problem_file::load(&format!("random_n{n}"));
+        let (mut lqg, y, r) = controller(
+            v,
+            problem_file::mat(v, "a"),
+            problem_file::mat(v, "b"),
+            problem_file::mat(v, "c"),
+        );
+        group.bench_function(format!("random_n{n}"), |bch| {
+            bch.iter(|| lqg.step(black_box(&y), black_box(&r))[0])
+        });
+    }
+    group.finish();
 }
 
 criterion_group!(benches, bench_dlqr, bench_lqg_step);

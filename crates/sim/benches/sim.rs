@@ -1,20 +1,40 @@
 //! Criterion benchmarks: one 100-step run of the paper's servo, a 10000 x 100 Monte Carlo
-//! study, and the normal samplers the noise is drawn with.
+//! study (both from the problem file of `cargo xtask bench-problems`, the scenario the
+//! peers of `cargo xtask bench-compare` simulate too), and the normal samplers the noise
+//! is drawn with.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+#[path = "../../../xtask/src/bench_compare/problem_file.rs"]
+mod problem_file;
+
+use criterion::{Criterion, SamplingMode, black_box, criterion_group, criterion_main};
 use lqg_sim::{MonteCarloOptions, Scenario, Signal};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-fn paper_servo_100() -> lqg_sim::Simulation {
-    let mut s = Scenario::builtin("paper-servo").unwrap();
-    s.horizon = 100;
-    s.build().unwrap()
+/// The simulation, the Monte Carlo run count and the recorded signals.
+fn problem() -> (lqg_sim::Simulation, usize, Vec<Signal>) {
+    let v = &problem_file::load("paper");
+    let scenario =
+        Scenario::from_json(&problem_file::at(v, "sim/scenario").to_string()).expect("scenario");
+    let runs = problem_file::number(v, "monte_carlo/runs") as usize;
+    let signals = problem_file::at(v, "monte_carlo/signals")
+        .as_array()
+        .expect("signals")
+        .iter()
+        .map(|s| match s.as_str() {
+            Some("x") => Signal::X,
+            Some("xhat") => Signal::XHat,
+            Some("y") => Signal::Y,
+            Some("u") => Signal::U,
+            other => panic!("signals: unexpected {other:?}"),
+        })
+        .collect();
+    (scenario.build().expect("build"), runs, signals)
 }
 
 fn sim(c: &mut Criterion) {
-    let sim = paper_servo_100();
+    let (sim, _, _) = problem();
     let mut ws = sim.workspace();
     let mut traj = sim.trajectory();
     let mut seed = 0u64;
@@ -28,13 +48,10 @@ fn sim(c: &mut Criterion) {
 }
 
 fn monte_carlo(c: &mut Criterion) {
-    let sim = paper_servo_100();
-    let opts = MonteCarloOptions {
-        runs: 10_000,
-        signals: vec![Signal::Y, Signal::U],
-    };
+    let (sim, runs, signals) = problem();
+    let opts = MonteCarloOptions { runs, signals };
     let mut g = c.benchmark_group("monte_carlo");
-    g.sample_size(20);
+    g.sample_size(10).sampling_mode(SamplingMode::Flat);
     g.bench_function("paper_servo_10000x100", |b| {
         b.iter(|| black_box(sim.monte_carlo(&opts).unwrap()))
     });

@@ -5,8 +5,14 @@
 //!   `docs/figures/*.svg`. Files whose content did not change are not rewritten.
 //! - `cargo xtask reproduce-paper --check`: recomputes and compares with what is
 //!   committed; exits 1 with the list of what drifted.
+//! - `cargo xtask bench-compare [--quick] [--no-peers] [--no-profile]`: our benchmarks
+//!   and the same problems in SciPy, SLICOT, python-control and Octave; writes
+//!   `docs/performance.md` and `docs/figures/scaling_*.svg` (not for CI: benchmarks).
+//!   `--render` rewrites them from the last run's results without measuring.
+//! - `cargo xtask bench-problems`: writes the shared benchmark problem files only.
 
 mod audit;
+mod bench_compare;
 mod design;
 mod figures;
 mod outputs;
@@ -18,7 +24,9 @@ mod servo;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: cargo xtask reproduce-paper [--check]";
+const USAGE: &str = "usage: cargo xtask reproduce-paper [--check]
+       cargo xtask bench-compare [--quick] [--no-peers] [--no-profile] | --render
+       cargo xtask bench-problems";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -26,6 +34,15 @@ fn main() -> ExitCode {
     match args.as_slice() {
         ["reproduce-paper"] => run(false),
         ["reproduce-paper", "--check"] => run(true),
+        ["bench-problems"] => bench_compare::bench_problems(),
+        ["bench-compare", "--render"] => bench_compare::rerender(&root()),
+        ["bench-compare", rest @ ..] => match bench_compare::parse_args(rest) {
+            Ok(opts) => bench_compare::bench_compare(&root(), &opts),
+            Err(e) => {
+                eprintln!("error: bench-compare: {e}\n{USAGE}");
+                ExitCode::from(2)
+            }
+        },
         _ => {
             eprintln!("{USAGE}");
             ExitCode::from(2)

@@ -1,0 +1,131 @@
+//! Flop-count models: the floating-point operations (a multiply and an add count as two)
+//! that each benchmark's algorithm needs at the least, from its dimensions and from what
+//! the solver reported doing on the problem (doubling and Newton steps, Padé degree).
+//! Dividing by the measured time gives the achieved rate; dividing that by the machine's
+//! measured peak says how far from the physical limit a benchmark is.
+//!
+//! Dense kernels: a product `m x k` by `k x n` is `2 m n k`; an LU of order `n` is
+//! `2 n^3 / 3`; a solve with `r` right-hand sides from an LU is `2 n^2 r`; a Cholesky
+//! is `n^3 / 3`; the eigenvalues of a real `n x n` matrix (Hessenberg reduction and
+//! Francis QR) about `10 n^3` (Golub & Van Loan, *Matrix Computations*, 4th ed., 7.5.6).
+
+/// A product `(m x k) (k x n)`.
+pub fn gemm(m: usize, n: usize, k: usize) -> f64 {
+    2.0 * (m * n * k) as f64
+}
+
+fn cube(n: usize) -> f64 {
+    (n as f64).powi(3)
+}
+
+/// Matrix products of the Padé approximant of degree `m` (Higham 2005, Table 2.2:
+/// $\pi_m$); `None` for a degree the algorithm does not use.
+pub fn pade_products(degree: usize) -> Option<usize> {
+    match degree {
+        3 => Some(2),
+        5 => Some(3),
+        7 => Some(4),
+        9 => Some(5),
+        13 => Some(6),
+        _ => None,
+    }
+}
+
+/// `expm` of order `n` by scaling and squaring: $\pi_m + s$ products and one solve
+/// $(V - U) X = V + U$ with `n` right-hand sides (LU and solve).
+pub fn expm(n: usize, degree: usize, squarings: u32) -> Option<f64> {
+    let products = pade_products(degree)? + squarings as usize;
+    Some(products as f64 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n))
+}
+
+/// One step of the structure-preserving doubling for the DARE of order `n`:
+/// $W = I + G H$ (a product), its LU, $W^{-1} [A, G]$ (`2n` right-hand sides),
+/// $G \mathrel{+}= A Y_2 A^T$ and $H \mathrel{+}= A^T H Y_1$ (two products each) and
+/// $A \leftarrow A Y_1$: $16\tfrac{2}{3} n^3$.
+pub fn doubling_step(n: usize) -> f64 {
+    6.0 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * (n * n * 2 * n) as f64
+}
+
+/// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
+/// B^T$), `steps` doubling steps, `newton` Newton steps (each a residual and a Stein
+/// solve, about two doubling steps as `DareParams::refine_uncompensated_above`
+/// documents), the final residual and gain ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$,
+/// $T K$) and the closed-loop eigenvalues.
+pub fn dare(n: usize, m: usize, steps: usize, newton: usize) -> f64 {
+    let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
+    let residual = 2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m);
+    let eig = 10.0 * cube(n);
+    transform
+        + steps as f64 * doubling_step(n)
+        + newton as f64 * 2.0 * doubling_step(n)
+        + residual
+        + eig
+}
+
+/// `dlqe` on `n` states and `p` outputs: the dual DARE (order `n`, `p` "inputs") from
+/// `steps` doubling and `newton` Newton steps, then $M = P C^T (C P C^T + R)^{-1}$ and
+/// $Z = P - M C P$.
+pub fn dlqe(n: usize, p: usize, steps: usize, newton: usize) -> f64 {
+    dare(n, p, steps, newton)
+        + gemm(n, p, n)
+        + gemm(p, p, n)
+        + cube(p) / 3.0
+        + 2.0 * (n * p * p) as f64
+        + gemm(n, n, p)
+        + gemm(n, n, n)
+}
+
+/// One LQG step (eqs. 12-13, 19) with `n` states, `m` inputs, `p` outputs and `nr`
+/// references: $C \bar x$, $M (y - C \bar x)$, $u = N r - L \hat x$,
+/// $\bar x^+ = F \hat x + G u$.
+pub fn lqg_step(n: usize, m: usize, p: usize, nr: usize) -> f64 {
+    gemm(p, 1, n) + gemm(n, 1, p) + gemm(m, 1, nr) + gemm(m, 1, n) + gemm(n, 1, n) + gemm(n, 1, m)
+}
+
+/// One closed-loop sample of lqg-sim: the LQG step, the plant $y = C x + w$,
+/// $x^+ = F x + G u + v$ with the noise factors applied (`p^2` and `n^2`), and NEES and
+/// NIS (triangular solves, `n^2` and `p^2`).
+pub fn sim_step(n: usize, m: usize, p: usize, nr: usize) -> f64 {
+    let (n2, p2) = ((n * n) as f64, (p * p) as f64);
+    lqg_step(n, m, p, nr) + gemm(p, 1, n) + gemm(n, 1, n) + gemm(n, 1, m) + 2.0 * (n2 + p2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernels() {
+        assert_eq!(gemm(2, 3, 4), 48.0);
+        assert_eq!(pade_products(7), Some(4));
+        assert_eq!(pade_products(4), None);
+        // Degree 7, no squaring, order 5: 4 products (1000) + LU and solve (333.3).
+        let e = expm(5, 7, 0).unwrap();
+        assert!((e - (1000.0 + 250.0 / 3.0 + 250.0)).abs() < 1e-9);
+        assert!(expm(5, 6, 0).is_none());
+    }
+
+    #[test]
+    fn doubling_step_is_sixteen_and_two_thirds_n_cubed() {
+        let n = 30;
+        assert!((doubling_step(n) / (n as f64).powi(3) - 50.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn dare_grows_with_steps_and_order() {
+        let base = dare(64, 16, 7, 0);
+        assert!((dare(64, 16, 8, 0) - base - doubling_step(64)).abs() < 1e-6);
+        assert!((dare(64, 16, 7, 1) - base - 2.0 * doubling_step(64)).abs() < 1e-6);
+        // Dominated by the n^3 terms: 7 steps + residual + eigenvalues ~ 130.7 n^3.
+        let lead = base / 64f64.powi(3);
+        assert!(lead > 130.0 && lead < 140.0, "{lead}");
+        assert!(dlqe(4, 2, 8, 1) > dare(4, 2, 8, 1));
+    }
+
+    #[test]
+    fn paper_step_counts() {
+        // n = 4, m = 1, p = 2, one reference: 8 + 8 + 1 + 4 + 16 + 4 multiply-adds.
+        assert_eq!(lqg_step(4, 1, 2, 1), 82.0);
+        assert_eq!(sim_step(4, 1, 2, 1), 82.0 + 16.0 + 32.0 + 8.0 + 40.0);
+    }
+}

@@ -1,0 +1,662 @@
+//! `docs/performance.md`, rendered from one run's [`Results`]: every number on the page
+//! comes from the struct, so the page is as fresh as the run.
+
+use std::fmt::Write;
+
+use super::results::{GOALS, MC_ID, Results, SIM_STEPS, Verdict};
+use super::stats::power_fit;
+
+/// The peers in column order: (key, heading).
+pub const PEERS: &[(&str, &str)] = &[
+    ("scipy", "SciPy"),
+    ("slicot", "SLICOT"),
+    ("control", "python-control"),
+    ("octave", "Octave"),
+    ("numpy", "numpy"),
+];
+
+/// Orders of the scaling series.
+pub const SIZES: [usize; 8] = [4, 8, 16, 32, 64, 128, 256, 400];
+/// Smallest order in the exponent fits (below it, fixed costs dominate).
+pub const FIT_FROM: usize = 64;
+
+/// Three significant digits with a time unit.
+pub fn fmt_time(s: f64) -> String {
+    if !s.is_finite() {
+        return "–".into();
+    }
+    let (v, unit) = if s < 1e-6 {
+        (s * 1e9, "ns")
+    } else if s < 1e-3 {
+        (s * 1e6, "µs")
+    } else if s < 1.0 {
+        (s * 1e3, "ms")
+    } else {
+        (s, "s")
+    };
+    format!("{} {unit}", sig3(v))
+}
+
+/// Three significant digits, no exponent (for values from 0.001 to 999 999).
+pub fn sig3(v: f64) -> String {
+    let a = v.abs();
+    if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// A count with k / M / G.
+pub fn fmt_count(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    let a = x.abs();
+    if a >= 1e9 {
+        format!("{} G", sig3(x / 1e9))
+    } else if a >= 1e6 {
+        format!("{} M", sig3(x / 1e6))
+    } else if a >= 1e4 {
+        format!("{} k", sig3(x / 1e3))
+    } else if a == a.round() {
+        format!("{x:.0}")
+    } else {
+        sig3(x)
+    }
+}
+
+/// A ratio: two significant digits and "×".
+pub fn fmt_ratio(r: f64) -> String {
+    if r >= 10.0 {
+        format!("{r:.0}×")
+    } else if r >= 1.0 {
+        format!("{r:.1}×")
+    } else {
+        format!("{r:.2}×")
+    }
+}
+
+fn pct(f: f64) -> String {
+    if f >= 0.1 {
+        format!("{:.0} %", 100.0 * f)
+    } else if f >= 0.001 {
+        format!("{:.1} %", 100.0 * f)
+    } else {
+        format!("{:.2} %", 100.0 * f)
+    }
+}
+
+/// The ids of the "our benchmarks" table, in order.
+fn our_ids(r: &Results) -> Vec<String> {
+    let mut ids: Vec<String> = [
+        "expm/5x5",
+        "c2d/paper",
+        "dare/paper",
+        "dare/paper_filter",
+        "dlqe/paper",
+        "dlqr/paper",
+        "lqg_step/paper",
+        "filtering_observer_step/paper",
+        "kalman_step/paper",
+        "sim/paper_servo_100",
+        MC_ID,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for n in SIZES {
+        ids.push(format!("dare/random_n{n}"));
+    }
+    for n in SIZES {
+        ids.push(format!("lqg_step/random_n{n}"));
+    }
+    ids.retain(|id| r.ours.contains_key(id));
+    ids
+}
+
+fn verdict_word(v: &Verdict) -> &'static str {
+    match v.met {
+        Some(true) => "**met**",
+        Some(false) => "**not met**",
+        None => "not measured",
+    }
+}
+
+fn peer_cell(r: &Results, id: &str, peer: &str) -> String {
+    let Some(p) = r.peer(id, peer) else {
+        return "–".into();
+    };
+    let Some(m) = p.median_s else {
+        return "skipped".into();
+    };
+    let spread = p
+        .spread_s
+        .map(|s| format!(" ±{:.0} %", 100.0 * s / m))
+        .unwrap_or_default();
+    match r.median(id) {
+        Some(ours) => format!("{}{spread} ({})", fmt_time(m), fmt_ratio(m / ours)),
+        None => format!("{}{spread}", fmt_time(m)),
+    }
+}
+
+fn limits(out: &mut String, r: &Results, v: &Verdict) {
+    let id = v.goal.id;
+    let (Some(m), Some(l)) = (v.median_s, v.limit_s) else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "- **`{id}`** ({}, goal {}): needs {} less time.",
+        fmt_time(m),
+        fmt_time(l),
+        fmt_ratio(m / l)
+    );
+    if let (Some(f), Some((g, frac))) = (r.flops(id), r.rate(id)) {
+        let peak = r.peak.map(|p| p.cores(r.threads(id))).unwrap_or(f64::NAN);
+        let cores = if r.threads(id) > 1 {
+            format!("{} cores'", r.threads(id))
+        } else {
+            "one core's".into()
+        };
+        let floor = f / (peak * 1e9);
+        let verdict = if floor > l {
+            "more than the goal allows: it needs fewer flops (a cheaper algorithm, or exploiting the symmetry of the iterates), not faster kernels".to_string()
+        } else if frac < 0.05 {
+            format!(
+                "{} below the goal: the time goes to work that is not floating-point arithmetic (call and loop overhead, small-kernel dispatch, checks, allocation; see the profile)",
+                fmt_ratio(l / floor)
+            )
+        } else {
+            format!(
+                "{} below the goal: kernels running nearer the peak can reach it",
+                fmt_ratio(l / floor)
+            )
+        };
+        let _ = writeln!(
+            out,
+            "  - Flops: about {} a call (model, `flops.rs`), so {} GFlop/s, {} of {cores} measured peak ({} GFlop/s). At that peak the flops alone take {}, {verdict}.",
+            fmt_count(f),
+            sig3(g),
+            pct(frac),
+            sig3(peak),
+            fmt_time(floor),
+        );
+    }
+    if let Some(p) = r.profiles.get(id) {
+        let (scale, note) = match p.runs {
+            Some(runs) => (
+                10_000.0 / runs as f64,
+                format!(" (profiled with {runs} runs, scaled to 10 000)"),
+            ),
+            None => (1.0, String::new()),
+        };
+        let ins = p.instructions * scale;
+        let per_ns = ins / (m * 1e9) / r.threads(id) as f64;
+        let _ = write!(
+            out,
+            "  - Profile (callgrind): {} instructions a call{note}, {} a nanosecond{}",
+            fmt_count(ins),
+            sig3(per_ns),
+            if r.threads(id) > 1 { " per core" } else { "" }
+        );
+        if id == MC_ID || id == "sim/paper_servo_100" {
+            let steps = if id == MC_ID {
+                10_000.0 * SIM_STEPS as f64
+            } else {
+                SIM_STEPS as f64
+            };
+            let _ = write!(out, ", {} a closed-loop step", fmt_count(ins / steps));
+        }
+        if p.top.is_empty() {
+            let _ = writeln!(out, ".");
+        } else {
+            let top: Vec<String> = p
+                .top
+                .iter()
+                .map(|(f, s)| format!("`{}` {:.0} %", short_name(f), 100.0 * s))
+                .collect();
+            let _ = writeln!(out, "; inclusive: {}.", top.join(", "));
+        }
+    }
+    if let Some(a) = r.allocs.get(id) {
+        let _ = writeln!(
+            out,
+            "  - Allocations: {} a call ({} bytes).",
+            fmt_count(a.allocations),
+            fmt_count(a.bytes)
+        );
+    }
+    if let Some(info) = r.info.get(id) {
+        let get = |k: &str| info.get(k).and_then(|v| v.as_u64());
+        if let (Some(it), Some(rs)) = (get("iterations"), get("refinement_steps")) {
+            let _ = writeln!(
+                out,
+                "  - Solver: {it} doubling steps and {rs} Newton step(s) on this problem."
+            );
+        }
+        if let (Some(d), Some(s)) = (get("pade_degree"), get("squarings")) {
+            let _ = writeln!(out, "  - Solver: Padé degree {d}, {s} squarings.");
+        }
+    }
+}
+
+/// Shortens a demangled Rust path for the page: drops generic arguments' paths.
+pub fn short_name(name: &str) -> String {
+    let mut s = name.to_string();
+    if s.len() > 90 {
+        s.truncate(87);
+        s.push_str("...");
+    }
+    s.replace('`', "'")
+}
+
+fn scaling(out: &mut String, r: &Results) {
+    let series = |prefix: &str, peer: Option<&str>| -> Vec<(f64, f64)> {
+        SIZES
+            .iter()
+            .filter_map(|&n| {
+                let id = format!("{prefix}{n}");
+                let t = match peer {
+                    None => r.median(&id),
+                    Some(p) => r.peer(&id, p).and_then(|t| t.median_s),
+                };
+                t.map(|t| (n as f64, t))
+            })
+            .collect()
+    };
+    let fit = |pts: &[(f64, f64)]| {
+        power_fit(pts, FIT_FROM as f64)
+            .map(|f| format!("n^{:.2}", f.exponent))
+            .unwrap_or_else(|| "–".into())
+    };
+    let cols: [(&str, &str, Option<&str>); 7] = [
+        ("DARE, ours", "dare/random_n", None),
+        ("DARE, SciPy", "dare/random_n", Some("scipy")),
+        ("DARE, SLICOT", "dare/random_n", Some("slicot")),
+        ("step, ours", "lqg_step/random_n", None),
+        ("step, numpy", "lqg_step/random_n", Some("numpy")),
+        ("step, SciPy", "lqg_step/random_n", Some("scipy")),
+        ("step, SLICOT", "lqg_step/random_n", Some("slicot")),
+    ];
+    let _ = writeln!(
+        out,
+        "| n | {} | DARE steps (doubling + Newton) |",
+        cols.map(|c| c.0).join(" | ")
+    );
+    let _ = writeln!(out, "|---|{}---|", "---|".repeat(cols.len()));
+    for n in SIZES {
+        let cells: Vec<String> = cols
+            .iter()
+            .map(|(_, prefix, peer)| {
+                let id = format!("{prefix}{n}");
+                match peer {
+                    None => r.median(&id).map(fmt_time),
+                    Some(p) => r.peer(&id, p).and_then(|t| t.median_s).map(fmt_time),
+                }
+                .unwrap_or_else(|| "–".into())
+            })
+            .collect();
+        let steps = r
+            .info
+            .get(&format!("dare/random_n{n}"))
+            .and_then(|i| {
+                Some(format!(
+                    "{} + {}",
+                    i.get("iterations")?,
+                    i.get("refinement_steps")?
+                ))
+            })
+            .unwrap_or_else(|| "–".into());
+        let _ = writeln!(out, "| {n} | {} | {steps} |", cells.join(" | "));
+    }
+    let fits: Vec<String> = cols
+        .iter()
+        .map(|(_, prefix, peer)| fit(&series(prefix, *peer)))
+        .collect();
+    let _ = writeln!(out, "| fit, n ≥ {FIT_FROM} | {} | |\n", fits.join(" | "));
+}
+
+/// The whole page.
+pub fn render(r: &Results) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "# Performance\n");
+    let _ = writeln!(
+        o,
+        "Generated by `cargo xtask bench-compare` on {} in {:.1} minutes; every number on this page comes from that run. Do not edit: rerun the command (it must not run in CI).{}\n",
+        r.date,
+        r.duration_s / 60.0,
+        if r.quick {
+            " **Quick mode (`--quick`): shortened measurements for a smoke test; the numbers are not reliable.**"
+        } else {
+            ""
+        }
+    );
+
+    let _ = writeln!(o, "## Machine and method\n");
+    let m = &r.machine;
+    let _ = writeln!(
+        o,
+        "- Machine: {}, {} logical cores{}, {:.1} GiB; {}.",
+        m.cpu,
+        m.cores,
+        if m.simd.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", m.simd.join(", "))
+        },
+        m.memory_gib,
+        m.os
+    );
+    let _ = writeln!(
+        o,
+        "- Load average (1 min) during the run: {:.2} to {:.2}, mean {:.2} ({} samples). Another process loading the cores shows here.",
+        r.load.min, r.load.max, r.load.mean, r.load.samples
+    );
+    let versions: Vec<String> = r.versions.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    let _ = writeln!(o, "- Versions: {}.", versions.join(", "));
+    let _ = writeln!(
+        o,
+        "- Ours: criterion, warm-up {} s, measurement {} s per benchmark; median of the samples' per-iteration times and spread = criterion's median absolute deviation (× 1.4826), read from `target/criterion/*/new/estimates.json`. One thread (faer `Par::Seq`), except the Monte Carlo on rayon's pool ({} threads).",
+        r.criterion_times.0, r.criterion_times.1, r.mc_threads
+    );
+    let _ = writeln!(
+        o,
+        "- Peers: the same matrices, read from the same problem files (`cargo xtask bench-problems`, one generator with fixed seeds; the paper's problems from `lqg_plant::Helicopter`), timed in-process (Python `time.perf_counter` loops, Octave `tic`/`toc`), median of the repeats and the same scaled MAD; one BLAS thread (`OPENBLAS_NUM_THREADS=1` and the like). The Python peers run in a venv outside the repository{}.",
+        match &r.venv {
+            Some(v) => format!(
+                " (`{}`, {} in {:.0} s)",
+                v.python.display(),
+                v.how,
+                v.seconds
+            ),
+            None => String::new(),
+        }
+    );
+    if let Some(p) = r.peak {
+        let _ = writeln!(
+            o,
+            "- Peak (measured, 2048 × 2048 matmul): faer {} GFlop/s on one thread, {} GFlop/s on two threads{}. The fractions of peak below use the faster one-thread rate ({} GFlop/s), or the two-thread rate for the Monte Carlo.",
+            sig3(p.faer_one),
+            sig3(p.faer_two),
+            p.numpy_one
+                .map(|g| format!(", numpy (its BLAS) {} GFlop/s on one thread", sig3(g)))
+                .unwrap_or_default(),
+            sig3(p.one_core())
+        );
+    }
+    for n in &r.notes {
+        let _ = writeln!(o, "- Note: {n}");
+    }
+    let _ = writeln!(o);
+
+    let _ = writeln!(o, "## Goals\n");
+    let _ = writeln!(o, "| id | goal | limit | median | verdict |");
+    let _ = writeln!(o, "|---|---|---|---|---|");
+    let verdicts = r.verdicts();
+    for v in &verdicts {
+        let median = v
+            .median_s
+            .map(|s| {
+                if let super::results::Target::PerStep(steps, _) = v.goal.target {
+                    format!("{} ({} a step)", fmt_time(s), fmt_time(s / steps as f64))
+                } else {
+                    fmt_time(s)
+                }
+            })
+            .unwrap_or_else(|| "–".into());
+        let _ = writeln!(
+            o,
+            "| `{}` | {} | {} | {} | {}{} |",
+            v.goal.id,
+            v.goal.text,
+            v.limit_s.map(fmt_time).unwrap_or_else(|| "–".into()),
+            median,
+            verdict_word(v),
+            match (v.met, v.speedup_needed()) {
+                (Some(false), Some(x)) => format!(" (needs {})", fmt_ratio(x)),
+                (Some(true), Some(x)) => format!(" ({:.0} % of the limit)", 100.0 * x),
+                _ => String::new(),
+            }
+        );
+    }
+    let met = verdicts.iter().filter(|v| v.met == Some(true)).count();
+    let _ = writeln!(o, "\n{met} of {} goals met.\n", GOALS.len());
+
+    let _ = writeln!(o, "## Our benchmarks\n");
+    let _ = writeln!(
+        o,
+        "Flops: the model of `xtask/src/bench_compare/flops.rs` with the step counts the solvers reported on these problems; % of peak against the measured matmul peak. Instructions: callgrind, per call; allocations: a counting allocator, per call (`bench-probe`).\n"
+    );
+    let _ = writeln!(
+        o,
+        "| id | median | spread | flops | GFlop/s | % of peak | instructions | allocations |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|---|");
+    for id in our_ids(r) {
+        let e = &r.ours[&id];
+        let (g, f) = r
+            .rate(&id)
+            .map(|(g, f)| (sig3(g), pct(f)))
+            .unwrap_or(("–".into(), "–".into()));
+        let ins = r
+            .profiles
+            .get(&id)
+            .map(|p| fmt_count(p.instructions * p.runs.map_or(1.0, |k| 10_000.0 / k as f64)))
+            .unwrap_or_else(|| "–".into());
+        let al = r
+            .allocs
+            .get(&id)
+            .map(|a| fmt_count(a.allocations))
+            .unwrap_or_else(|| "–".into());
+        let _ = writeln!(
+            o,
+            "| `{id}` | {} | ±{:.1} % | {} | {g} | {f} | {ins} | {al} |",
+            fmt_time(e.median_s),
+            100.0 * e.spread_s / e.median_s,
+            r.flops(&id).map(fmt_count).unwrap_or_else(|| "–".into()),
+        );
+    }
+    if our_ids(r)
+        .iter()
+        .any(|id| r.rate(id).is_some_and(|(_, f)| f > 1.0))
+    {
+        let _ = writeln!(
+            o,
+            "\nA fraction above 100 % means the flop model counts more than the solver did on this problem (e.g. fewer or cheaper steps than modelled) or the peak was measured while other processes slowed it (see the load average)."
+        );
+    }
+    let noise: Vec<&String> = r.ours.keys().filter(|k| k.starts_with("noise/")).collect();
+    if !noise.is_empty() {
+        let _ = writeln!(o, "\nNormal sampling in lqg-sim (1000 draws a call):\n");
+        let _ = writeln!(o, "| sampler | ns a draw |");
+        let _ = writeln!(o, "|---|---|");
+        for k in noise {
+            let _ = writeln!(
+                o,
+                "| `{}` | {:.2} |",
+                k.trim_start_matches("noise/"),
+                r.ours[k].median_s * 1e9 / 1000.0
+            );
+        }
+    }
+    let _ = writeln!(o);
+
+    let _ = writeln!(o, "## Peers\n");
+    let _ = writeln!(
+        o,
+        "Each cell: the peer's median, its spread, and in parentheses the peer's time over ours (above 1×: we are faster). `–`: not timed for this id; `skipped`: the peer failed or is missing (see the notes).\n"
+    );
+    let _ = writeln!(
+        o,
+        "| id | ours | {} |",
+        PEERS.iter().map(|p| p.1).collect::<Vec<_>>().join(" | ")
+    );
+    let _ = writeln!(o, "|---|---|{}", "---|".repeat(PEERS.len()));
+    let mut peer_ids: Vec<String> = Vec::new();
+    for id in our_ids(r) {
+        if r.peers.iter().any(|p| p.id == id) && !id.starts_with("lqg_step/random") {
+            peer_ids.push(id);
+        }
+    }
+    for id in &peer_ids {
+        let cells: Vec<String> = PEERS.iter().map(|(k, _)| peer_cell(r, id, k)).collect();
+        let _ = writeln!(
+            o,
+            "| `{id}` | {} | {} |",
+            r.median(id).map(fmt_time).unwrap_or_else(|| "–".into()),
+            cells.join(" | ")
+        );
+    }
+    let _ = writeln!(o, "\nWhat each peer ran:\n");
+    let mut whats: Vec<(String, String)> = Vec::new();
+    for p in &r.peers {
+        let key = (p.peer.clone(), p.what.clone());
+        if !whats.contains(&key) {
+            whats.push(key);
+        }
+    }
+    for (peer, what) in &whats {
+        let ids: Vec<String> = r
+            .peers
+            .iter()
+            .filter(|p| &p.peer == peer && &p.what == what)
+            .map(|p| format!("`{}`", p.id))
+            .collect();
+        let ids = if ids.len() > 4 {
+            format!("{} and {} more", ids[..3].join(", "), ids.len() - 3)
+        } else {
+            ids.join(", ")
+        };
+        let _ = writeln!(o, "- {peer}: {what} ({ids})");
+    }
+    let skipped: Vec<String> = r
+        .peers
+        .iter()
+        .filter_map(|p| {
+            p.skipped
+                .as_ref()
+                .map(|s| format!("{} on `{}`: {s}", p.peer, p.id))
+        })
+        .collect();
+    if !skipped.is_empty() {
+        let _ = writeln!(o, "\nSkipped:\n");
+        for s in skipped {
+            let _ = writeln!(o, "- {s}");
+        }
+    }
+    let checks: Vec<String> = r
+        .peers
+        .iter()
+        .filter_map(|p| {
+            p.check
+                .map(|c| format!("{} on `{}`: {c:.1e}", p.peer, p.id))
+        })
+        .collect();
+    if !checks.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nRelative DARE residuals of the peers' solutions (a sanity check that they solved the same problem): {}.",
+            checks.join("; ")
+        );
+    }
+    let _ = writeln!(o);
+
+    let _ = writeln!(o, "## Scaling\n");
+    let _ = writeln!(
+        o,
+        "Random stabilizable systems (`random_n{{N}}`: m = p = max(1, n/4), fixed seeds), the DARE and one closed-loop LQG step (the controller of eqs. 12-13, 19 with gains designed for each system), ours against SciPy and SLICOT, and for the step also a hand-written numpy step. Exponents: least-squares fit of log t against log n for n ≥ {FIT_FROM}.\n"
+    );
+    let _ = writeln!(o, "![DARE scaling](figures/scaling_dare.svg)\n");
+    let _ = writeln!(o, "![LQG step scaling](figures/scaling_step.svg)\n");
+    scaling(&mut o, r);
+
+    let _ = writeln!(o, "## What limits each goal not met (measured)\n");
+    let unmet: Vec<&Verdict> = verdicts.iter().filter(|v| v.met == Some(false)).collect();
+    if unmet.is_empty() {
+        let _ = writeln!(o, "Every measured goal is met.\n");
+    } else {
+        let _ = writeln!(
+            o,
+            "From this run: the flop model against the measured peak, callgrind's instruction count and inclusive per-function shares (valgrind hides AVX-512, so faer runs its AVX2 kernels there), the counting allocator, and what the solver did.\n"
+        );
+        for v in unmet {
+            limits(&mut o, r, v);
+        }
+        let _ = writeln!(o);
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench_compare::results::tests::sample;
+
+    #[test]
+    fn formats() {
+        assert_eq!(fmt_time(1.53e-6), "1.53 µs");
+        assert_eq!(fmt_time(24.5e-9), "24.5 ns");
+        assert_eq!(fmt_time(0.0969), "96.9 ms");
+        assert_eq!(fmt_time(1.2), "1.20 s");
+        assert_eq!(fmt_time(f64::NAN), "–");
+        assert_eq!(fmt_count(160_000.0), "160 k");
+        assert_eq!(fmt_count(2.5e6), "2.50 M");
+        assert_eq!(fmt_count(40.0), "40");
+        assert_eq!(fmt_count(0.5), "0.500");
+        assert_eq!(fmt_ratio(35.2), "35×");
+        assert_eq!(fmt_ratio(1.26), "1.3×");
+        assert_eq!(fmt_ratio(0.456), "0.46×");
+    }
+
+    #[test]
+    fn page_has_every_goal_and_section() {
+        let r = sample();
+        let p = render(&r);
+        for g in GOALS {
+            assert!(
+                p.contains(&format!("| `{}` | {}", g.id, g.text)),
+                "{}",
+                g.id
+            );
+        }
+        for s in [
+            "## Machine and method",
+            "## Goals",
+            "## Our benchmarks",
+            "## Peers",
+            "## Scaling",
+            "## What limits each goal not met (measured)",
+        ] {
+            assert!(p.contains(s), "{s}");
+        }
+        assert!(p.contains("Test CPU, 2 logical cores (avx2), 24.0 GiB; Test OS."));
+        assert!(p.contains("2026-12-13"));
+        assert!(p.contains("Note: Octave not installed: skipped"));
+        assert!(p.contains("slicot on `dare/random_n64`: slycot not installed"));
+        // dare/paper: SciPy 420 us against our 12 us is 35x.
+        assert!(p.contains("420 µs ±5 % (35×)"));
+        // Limits of dare/paper (not met: 12 us against 2 us).
+        assert!(p.contains("- **`dare/paper`** (12.0 µs, goal 2.00 µs): needs 6.0× less time."));
+        assert!(p.contains("Allocations: 40 a call (6000 bytes)."));
+        assert!(p.contains("`lqg_linalg::dare::doubling` 55 %"));
+        assert!(p.contains("Solver: 8 doubling steps and 1 Newton step(s)"));
+        // Met goals have no limits entry.
+        assert!(!p.contains("- **`dlqe/paper`**"));
+        assert!(p.contains("2 of 9 goals met."));
+        // Exponent fits: ours t = 1e-8 n^3, SciPy 3e-8 n^3, numpy step flat.
+        assert!(p.contains("| fit, n ≥ 64 | n^3.00 | n^3.00 | – | n^2.00 | n^0.00 | – | – | |"));
+        assert!(p.contains("| 64 | 2.62 ms |") && p.contains("| 7 + 0 |"));
+    }
+
+    #[test]
+    fn quick_mode_is_flagged() {
+        let mut r = sample();
+        r.quick = true;
+        assert!(render(&r).contains("Quick mode"));
+    }
+}

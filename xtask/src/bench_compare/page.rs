@@ -159,9 +159,9 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     if let (Some(f), Some((g, frac))) = (r.flops(id), r.rate(id)) {
         let peak = r.peak.map(|p| p.cores(r.threads(id))).unwrap_or(f64::NAN);
         let cores = if r.threads(id) > 1 {
-            format!("{} cores'", r.threads(id))
+            format!("the measured {}-thread", r.threads(id))
         } else {
-            "one core's".into()
+            "the measured one-thread".into()
         };
         let floor = f / (peak * 1e9);
         let verdict = if floor > l {
@@ -179,7 +179,7 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         };
         let _ = writeln!(
             out,
-            "  - Flops: about {} a call (model, `flops.rs`), so {} GFlop/s, {} of {cores} measured peak ({} GFlop/s). At that peak the flops alone take {}, {verdict}.",
+            "  - Flops: about {} a call (model, `flops.rs`), so {} GFlop/s, {} of {cores} peak ({} GFlop/s). At that peak the flops alone take {}, {verdict}.",
             fmt_count(f),
             sig3(g),
             pct(frac),
@@ -223,6 +223,11 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
             let _ = writeln!(out, "; inclusive: {}.", top.join(", "));
         }
     }
+    if let Some((_, why)) = super::profile::NOT_PROFILED.iter().find(|(i, _)| *i == id)
+        && !r.profiles.is_empty()
+    {
+        let _ = writeln!(out, "  - Profile: not run ({why}).");
+    }
     if let Some(a) = r.allocs.get(id) {
         let _ = writeln!(
             out,
@@ -245,14 +250,85 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     }
 }
 
-/// Shortens a demangled Rust path for the page: drops generic arguments' paths.
+/// Shortens a demangled Rust path for the page: `<T as Trait>::f` becomes `T::f`,
+/// generic arguments and `<impl T>` blocks are dropped, and a path longer than three
+/// segments keeps its crate and its last two segments.
 pub fn short_name(name: &str) -> String {
     let mut s = name.to_string();
-    if s.len() > 90 {
-        s.truncate(87);
-        s.push_str("...");
+    // <A as B>::rest -> A::rest
+    if s.starts_with('<')
+        && let Some(k) = matching(&s, 0)
+    {
+        let inner = &s[1..k];
+        if let Some((ty, _)) = inner.split_once(" as ") {
+            s = format!("{ty}{}", &s[k + 1..]);
+        }
     }
-    s.replace('`', "'")
+    // Drop generic arguments: `<` right after an identifier opens them.
+    let mut out = String::new();
+    let b: Vec<char> = s.chars().collect();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == '<' && i > 0 && (b[i - 1].is_alphanumeric() || b[i - 1] == '_') {
+            let mut depth = 0;
+            while i < b.len() {
+                match b[i] {
+                    '<' => depth += 1,
+                    '>' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            break;
+                        }
+                    }
+                    _ => {}
+                }
+                i += 1;
+            }
+        } else {
+            out.push(b[i]);
+        }
+        i += 1;
+    }
+    // `<impl a::b::T>` -> `T`.
+    while let Some(p) = out.find("<impl ") {
+        let Some(end) = out[p..].find('>') else { break };
+        let ty = out[p + 6..p + end]
+            .rsplit("::")
+            .next()
+            .unwrap_or("")
+            .to_string();
+        out.replace_range(p..p + end + 1, &ty);
+    }
+    let segs: Vec<&str> = out.split("::").collect();
+    let out = if segs.len() > 3 {
+        format!(
+            "{}::{}::{}",
+            segs[0],
+            segs[segs.len() - 2],
+            segs[segs.len() - 1]
+        )
+    } else {
+        out
+    };
+    out.replace('`', "'")
+}
+
+/// The index of the `>` closing the `<` at `open`.
+fn matching(s: &str, open: usize) -> Option<usize> {
+    let mut depth = 0;
+    for (i, c) in s.char_indices().skip(open) {
+        match c {
+            '<' => depth += 1,
+            '>' => {
+                depth -= 1;
+                if depth == 0 {
+                    return Some(i);
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 fn scaling(out: &mut String, r: &Results) {
@@ -380,7 +456,7 @@ pub fn render(r: &Results) -> String {
     if let Some(p) = r.peak {
         let _ = writeln!(
             o,
-            "- Peak (measured, 2048 × 2048 matmul): faer {} GFlop/s on one thread, {} GFlop/s on two threads{}. The fractions of peak below use the faster one-thread rate ({} GFlop/s), or the two-thread rate for the Monte Carlo.",
+            "- Peak (measured, 2048 × 2048 matmul): faer {} GFlop/s on one thread, {} GFlop/s on two threads{}. The fractions of peak below use the faster one-thread rate ({} GFlop/s), and for the Monte Carlo the two-thread rate (or the one-thread rate if the two threads measured less: the cores were busy).",
             sig3(p.faer_one),
             sig3(p.faer_two),
             p.numpy_one
@@ -651,6 +727,31 @@ mod tests {
         // Exponent fits: ours t = 1e-8 n^3, SciPy 3e-8 n^3, numpy step flat.
         assert!(p.contains("| fit, n ≥ 64 | n^3.00 | n^3.00 | – | n^2.00 | n^0.00 | – | – | |"));
         assert!(p.contains("| 64 | 2.62 ms |") && p.contains("| 7 + 0 |"));
+    }
+
+    #[test]
+    fn short_names() {
+        assert_eq!(
+            short_name(
+                "<lqg_estimation::filtering::FilteringObserver as lqg_estimation::observer::Observer>::correct"
+            ),
+            "lqg_estimation::FilteringObserver::correct"
+        );
+        assert_eq!(
+            short_name("lqg_control::lqg::Lqg<O>::step"),
+            "lqg_control::Lqg::step"
+        );
+        assert_eq!(
+            short_name(
+                "faer::linalg::solvers::<impl faer::mat::generic::Mat<faer::mat::matref::Ref<C>>>::eigenvalues"
+            ),
+            "faer::Mat::eigenvalues"
+        );
+        assert_eq!(
+            short_name("faer::linalg::evd::schur::real_schur::multishift_qr"),
+            "faer::real_schur::multishift_qr"
+        );
+        assert_eq!(short_name("calloc"), "calloc");
     }
 
     #[test]

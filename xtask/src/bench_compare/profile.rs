@@ -33,20 +33,43 @@ pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("dlqe/paper", 20, 120, None),
     ("dlqr/paper", 20, 120, None),
     ("dare/random_n16", 2, 12, None),
-    ("dare/random_n64", 1, 4, None),
-    ("dare/random_n256", 1, 2, None),
+    ("dare/random_n64", 1, 2, None),
     ("lqg_step/paper", 1000, 21000, None),
     ("sim/paper_servo_100", 10, 110, None),
-    ("monte_carlo/paper_servo_10000x100", 1, 3, Some(500)),
+    ("monte_carlo/paper_servo_10000x100", 1, 2, Some(200)),
 ];
 
+/// Goals' benchmarks left out of [`PLAN`], and why (the page says so).
+pub const NOT_PROFILED: &[(&str, &str)] = &[(
+    "dare/random_n256",
+    "one call takes minutes under callgrind; `dare/random_n64` runs the same kernels",
+)];
+
 /// Parses `callgrind_annotate --inclusive=yes` output: the program total and the
-/// inclusive instruction count of each function (summed over files, hashes stripped).
+/// inclusive instruction count of each function in the function summary (the table after
+/// the `file:function` header; the auto-annotated source that follows is ignored). A
+/// function listed several times (code inlined from other files, recursion levels
+/// `'2`) keeps its largest count; legacy hashes are stripped.
 pub fn parse_annotate(text: &str) -> (f64, BTreeMap<String, f64>) {
     let mut total = 0.0;
-    let mut funcs = BTreeMap::new();
+    let mut funcs: BTreeMap<String, f64> = BTreeMap::new();
+    // 0: before the summary header, 1: in its dashes, 2: in the table, 3: after it.
+    let mut state = 0;
     for line in text.lines() {
         let l = line.trim();
+        if state == 0 && l.contains("file:function") {
+            state = 1;
+            continue;
+        }
+        if state == 1 {
+            if l.starts_with("--") {
+                state = 2;
+            }
+            continue;
+        }
+        if state == 2 && (l.is_empty() || l.starts_with("--")) {
+            state = 3;
+        }
         let Some((count, rest)) = l.split_once(' ') else {
             continue;
         };
@@ -63,13 +86,21 @@ pub fn parse_annotate(text: &str) -> (f64, BTreeMap<String, f64>) {
             total = ir;
             continue;
         }
+        if state != 2 {
+            continue;
+        }
         // "file:function [object]"; the file part never contains "::".
         let rest = match rest.rfind(" [") {
             Some(i) if rest.ends_with(']') => &rest[..i],
             _ => rest,
         };
-        let name = split_file(rest);
-        *funcs.entry(strip_hash(name)).or_insert(0.0) += ir;
+        let name = strip_hash(split_file(rest));
+        let name = match name.rfind('\'') {
+            Some(i) if name[i + 1..].chars().all(|c| c.is_ascii_digit()) => name[..i].to_string(),
+            _ => name,
+        };
+        let e = funcs.entry(name).or_insert(0.0);
+        *e = e.max(ir);
     }
     (total, funcs)
 }
@@ -112,12 +143,18 @@ fn is_wrapper(name: &str) -> bool {
         "main",
         "core::hint::black_box",
         "rayon_core::",
+        "<rayon_core::",
         "rayon::iter::",
+        "<rayon::",
         "std::thread::",
+        "std::sys::",
+        "<std::sys::",
+        "<std::thread::",
         "start_thread",
         "clone3",
         "clone",
         "???",
+        "0x",
     ];
     W.iter().any(|w| name.starts_with(w) || name == *w)
 }
@@ -140,7 +177,8 @@ pub fn difference(
                 if per_call > 0.0 { d / per_call } else { 0.0 },
             )
         })
-        .filter(|(_, share)| *share >= 0.02 && *share <= 0.995)
+        // Above 97 %: the benchmark's own entry point (expm, run_into), not a part of it.
+        .filter(|(_, share)| *share >= 0.02 && *share <= 0.97)
         .collect();
     top.sort_by(|a, b| b.1.total_cmp(&a.1));
     top.truncate(keep);
@@ -273,7 +311,15 @@ Ir                  file:function
 1,500,000 (75.00%)  ???:lqg_linalg::dare::dare [/t/bench-probe]
   900,000 (45.00%)  /rustc/abc/library/core/src/ptr/mod.rs:lqg_linalg::dare::doubling::h0123456789abcdef [/t/bench-probe]
   100,000 ( 5.00%)  ./malloc/malloc.c:malloc [/usr/lib/libc.so.6]
+   70,000 ( 3.50%)  /x/dense.rs:lqg_linalg::dare::dare
+   60,000 ( 3.00%)  /x/dense.rs:lqg_linalg::dense::gemm'2 [/t/bench-probe]
    50,000 ( 2.50%)  ???:main [/t/bench-probe]
+
+--------------------------------------------------------------------------------
+-- Auto-annotated source: /x/dare.rs
+--------------------------------------------------------------------------------
+  400,000 (20.00%)      let x = gemm(a, b);
+  300,000 (15.00%)  => /x/dense.rs:lqg_linalg::dense::gemm (221x)
 ";
 
     #[test]
@@ -284,11 +330,16 @@ Ir                  file:function
         assert_eq!(f["lqg_linalg::dare::doubling"], 900_000.0);
         assert_eq!(f["malloc"], 100_000.0);
         assert_eq!(f["bench_probe::probe_work"], 1_900_000.0);
+        // Inlined duplicate: the larger count; recursion level stripped; no source lines.
+        assert_eq!(f["lqg_linalg::dense::gemm"], 60_000.0);
+        assert_eq!(f.len(), 6, "{f:?}");
     }
 
     #[test]
     fn old_format_without_percentages() {
-        let (t, f) = parse_annotate("10,000  PROGRAM TOTALS\n 5,000  ???:lqg_sim::x [/b]\n");
+        let (t, f) = parse_annotate(
+            "10,000  PROGRAM TOTALS\n\n---\nIr  file:function\n---\n 5,000  ???:lqg_sim::x [/b]\n",
+        );
         assert_eq!(t, 10_000.0);
         assert_eq!(f["lqg_sim::x"], 5_000.0);
     }

@@ -166,7 +166,12 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         let floor = f / (peak * 1e9);
         let verdict = if floor > l {
             "more than the goal allows: it needs fewer flops (a cheaper algorithm, or exploiting the symmetry of the iterates), not faster kernels".to_string()
-        } else if frac < 0.05 {
+        } else if l / floor < 1.5 {
+            format!(
+                "only {} below the goal: it needs kernels at nearly the peak and nothing else; fewer flops (exploiting the symmetry of the iterates, fewer steps) are the surer way",
+                fmt_ratio(l / floor)
+            )
+        } else if frac < 0.1 {
             format!(
                 "{} below the goal: the time goes to work that is not floating-point arithmetic (call and loop overhead, small-kernel dispatch, checks, allocation; see the profile)",
                 fmt_ratio(l / floor)
@@ -199,7 +204,7 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         let per_ns = ins / (m * 1e9) / r.threads(id) as f64;
         let _ = write!(
             out,
-            "  - Profile (callgrind): {} instructions a call{note}, {} a nanosecond{}",
+            "  - Profile (callgrind): {} instructions a call{note}, {} per nanosecond of the median (instructions per cycle × GHz){}",
             fmt_count(ins),
             sig3(per_ns),
             if r.threads(id) > 1 { " per core" } else { "" }

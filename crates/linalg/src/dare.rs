@@ -14,12 +14,20 @@ pub struct DareParams {
     pub max_iterations: usize,
     /// Most Newton (defect-correction) steps after the doubling; default 4.
     pub max_refinement_steps: usize,
-    /// Relative residual above which the Newton refinement runs for orders up to 32,
-    /// where the residual is evaluated in compensated arithmetic; default `0.0` (always
-    /// try: one step typically removes the doubling's forward error of a few hundred ulps
-    /// even when its residual is already at the rounding level).
+    /// Relative residual above which the Newton refinement runs for orders up to
+    /// `compensated_up_to`, where the residual is evaluated in compensated arithmetic;
+    /// default `0.0` (always try: one step typically removes the doubling's forward error
+    /// of a few hundred ulps even when its residual is already at the rounding level).
     pub refine_above: f64,
-    /// The same threshold for orders above 32, where the residual is evaluated in plain
+    /// Orders up to which the Newton refinement evaluates the residual in compensated
+    /// (double-double) arithmetic, which makes `X` correct to a few ulps where plain
+    /// arithmetic (and SciPy, SLICOT) can lose digits; default `8`. It costs about
+    /// $20 n^3$ flops a residual: at $n = 32$ it made the solve about three times slower
+    /// than SLICOT SB02OD (`docs/performance.md`), so above order 8 it is opt-in; raise it
+    /// to ask for the extra accuracy at any order.
+    pub compensated_up_to: usize,
+    /// The same threshold for orders above `compensated_up_to`, where the residual is
+    /// evaluated in plain
     /// arithmetic and its rounding noise, amplified by the Newton step, limits what a
     /// step can gain; default `1e-14`. Each step costs about as much as one doubling
     /// step. When it is at most `1e-12` (and refinement is allowed), the doubling hands
@@ -41,6 +49,7 @@ impl Default for DareParams {
             max_iterations: 100,
             max_refinement_steps: 4,
             refine_above: 0.0,
+            compensated_up_to: 8,
             refine_uncompensated_above: 1e-14,
             residual_tolerance: 1e-9,
             stability_margin: 1e-12,
@@ -143,7 +152,10 @@ pub struct DareCondition {
 /// eliminated and the weights balanced, quadratically convergent, needing no inverse of
 /// $A$; then, when the residual exceeds [`DareParams::refine_above`], Newton-Hewer defect
 /// correction $X \leftarrow X + \Delta$, $\Delta = A_c^T \Delta A_c + \mathcal{R}(X)$
-/// (Hewer 1971), each step kept only if it lowers the residual. For positive definite
+/// (Hewer 1971), each step kept only if it lowers the residual; up to order
+/// [`DareParams::compensated_up_to`] (8 by default) the residual is evaluated in
+/// compensated arithmetic, which makes `X` correct to a few ulps. Orders up to 8 run on
+/// fixed-size stack arrays (the same algorithm). For positive definite
 /// $\hat Q$ the doubling stops as soon as a bound on its next increment is below rounding;
 /// above order 64 it stops earlier, once that bound is below $10^{-6}$ (a true relative
 /// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
@@ -230,7 +242,9 @@ pub fn dare_condition(
     let x = dense::to_vec(solution.x.as_ref());
     let k = dense::to_vec(solution.k.as_ref());
     let mut w = Work::new(n, m);
-    let res = evaluate(&p, &x, &mut w)?;
+    // The bound below is tighter with an accurate residual: compensated up to order 32
+    // whatever the solver used (this is not a hot path).
+    let res = evaluate(&p, &x, &mut w, n <= COMPENSATED_UP_TO)?;
     let nn = n * n;
     // Closed loop A_c = A - B K.
     let mut ac = p.a.clone();
@@ -577,8 +591,11 @@ fn doubling(
     // `HANDOVER_TO_NEWTON` and leaves the last digits to the quadratically convergent
     // Newton refinement (from a relative error near 1e-11 one step reaches rounding).
     let early_stop = positive_definite(&t.q, n, &mut w.t1);
-    let newton_follows =
-        params.max_refinement_steps > 0 && params.refine_uncompensated_above <= 1e-12;
+    // Only when the plain residual drives the refinement: with the compensated one the
+    // doubling runs to its own convergence (the refinement then starts from there).
+    let newton_follows = params.max_refinement_steps > 0
+        && n > params.compensated_up_to
+        && params.refine_uncompensated_above <= 1e-12;
     let stop_below = if n > HANDOVER_FROM && newton_follows {
         HANDOVER_TO_NEWTON
     } else {
@@ -779,8 +796,8 @@ const HANDOVER_TO_NEWTON: f64 = 1e-6;
 /// $4 \cdot 10^{-15}$ and no Newton step is needed, and handing over costs time (1.92 ms
 /// against 1.71 ms); at $n = 128$ and $256$ the Newton step runs either way and handing
 /// over saves a doubling step (9.4-10.7 ms against 10.2-10.5 ms at $n = 128$). Must be at
-/// least [`COMPENSATED_UP_TO`]: below it the refinement always runs, with the
-/// compensated residual, from a converged doubling.
+/// least the default [`DareParams::compensated_up_to`]: up to that order the refinement
+/// always runs, with the compensated residual, from a converged doubling.
 const HANDOVER_FROM: usize = 64;
 
 /// Order from which the first doubling step uses the Woodbury form
@@ -825,7 +842,8 @@ pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
 }
 
 /// Gain and relative residual at a candidate `x`; leaves `k`, `res` in `w`.
-fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
+/// With `compensated`, the residual is evaluated in compensated arithmetic.
+fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f64, LinalgError> {
     let (n, m) = (p.n, p.m);
     if x.iter().any(|v| !v.is_finite()) {
         return Ok(f64::INFINITY);
@@ -871,7 +889,7 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
     for i in 0..n * n {
         w.res[i] += p.q[i] - x[i] - w.t1[i];
     }
-    if n <= COMPENSATED_UP_TO {
+    if compensated {
         compensated_residual(&mut w.res, p, x, &w.k);
     }
     dense::symmetrize_in_place(&mut w.res, n);
@@ -883,8 +901,8 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
     })
 }
 
-/// Orders up to which the residual driving the Newton refinement is evaluated in
-/// compensated (double-double) arithmetic.
+/// Orders up to which [`dare_condition`] evaluates the residual in compensated
+/// (double-double) arithmetic; the solver's limit is [`DareParams::compensated_up_to`].
 ///
 /// In plain arithmetic the residual carries rounding noise of about
 /// $\varepsilon (\|Q\| + \|A^T X A\| + \dots)$; a Newton step maps it through
@@ -893,7 +911,7 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work) -> Result<f64, LinalgError> {
 /// closed-loop radius 0.99998: $10^{-15} \to 4 \cdot 10^{-12}$). With the residual exact to
 /// about $\varepsilon^2$ the steps are classical iterative refinement with an extra-precise
 /// residual and converge to the rounded solution. Above this order the cost (about
-/// $20 n^3$ flops) is not worth it for the benchmark sizes; the plain residual is used.
+/// $20 n^3$ flops) is not worth it for the condition estimate; the plain residual is used.
 const COMPENSATED_UP_TO: usize = 32;
 
 /// Error-free product $a b = p + e$ (Dekker's splitting; no FMA needed).
@@ -1038,10 +1056,11 @@ fn finish(
     let n = p.n;
     let nn = n * n;
     let mut x = d.x;
-    let mut residual = evaluate(p, &x, w)?;
+    let compensated = n <= params.compensated_up_to;
+    let mut residual = evaluate(p, &x, w, compensated)?;
     let mut ac = vec![0.0; nn];
     let mut refinement_steps = 0;
-    let refine_above = if n <= COMPENSATED_UP_TO {
+    let refine_above = if compensated {
         params.refine_above
     } else {
         params.refine_uncompensated_above
@@ -1057,7 +1076,7 @@ fn finish(
         for _ in 0..params.max_refinement_steps {
             closed_loop(&mut ac, p, &best_k);
             delta.copy_from_slice(&best_res);
-            if n <= COMPENSATED_UP_TO {
+            if compensated {
                 // The correction is tiny next to X: six correct digits of it are plenty.
                 smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
             } else {
@@ -1074,7 +1093,7 @@ fn finish(
                 candidate[i] = x[i] + delta[i];
             }
             dense::symmetrize_in_place(&mut candidate, n);
-            let r_new = match evaluate(p, &candidate, w) {
+            let r_new = match evaluate(p, &candidate, w, compensated) {
                 Ok(r) => r,
                 Err(_) => break,
             };

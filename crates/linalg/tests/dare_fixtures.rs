@@ -79,11 +79,35 @@ fn darex_and_paper_cases_are_at_least_as_accurate_as_scipy_and_slicot() {
             .collect();
         let best_peer = peers.iter().copied().fold(f64::INFINITY, f64::min);
         let mut allowed = (10.0 * best_peer).max(1e-14);
-        // Up to order 32 the Newton refinement runs on a compensated residual, which makes
-        // X correct to a few ulps even where every peer loses digits (DAREX 2.5: SciPy
-        // 1.8e-8, SLICOT 8.6e-9): hold it to 1e-15.
-        if a.nrows() <= 32 {
+        // Up to `compensated_up_to` (8 by default) the Newton refinement runs on a
+        // compensated residual, which makes X correct to a few ulps even where every peer
+        // loses digits (DAREX 2.5: SciPy 1.8e-8, SLICOT 8.6e-9): hold it to 1e-15. Above,
+        // the same holds when the caller asks for it (checked on every case up to 32).
+        let defaults = DareParams::default();
+        if a.nrows() <= defaults.compensated_up_to {
             allowed = allowed.min(1e-15);
+        } else if a.nrows() <= 32 {
+            let opted = DareParams {
+                compensated_up_to: 32,
+                ..defaults
+            };
+            match dare(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                s.as_ref().map(|s| s.as_ref()),
+                &opted,
+            ) {
+                Ok(c) => {
+                    let e = rel_err(&c.x, &best);
+                    report.push(format!("{name:48} compensated_up_to 32: {e:9.2e}"));
+                    if !(e <= 1e-15) {
+                        failures.push(format!("{name}: compensated rel err {e:e} > 1e-15"));
+                    }
+                }
+                Err(e) => failures.push(format!("{name} (compensated_up_to 32): {e}")),
+            }
         }
         report.push(format!(
             "{name:48} ours {ours:9.2e}  best peer {best_peer:9.2e}  iters {} refine {}",

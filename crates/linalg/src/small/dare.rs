@@ -35,7 +35,8 @@ pub(crate) fn dare(
     }
     let n = a.nrows();
     let m = b.ncols();
-    if n == 0 || n > super::MAX_ORDER || m == 0 || m > n {
+    // The fixed-size path always refines on the compensated residual.
+    if n == 0 || n > super::MAX_ORDER || m == 0 || m > n || n > params.compensated_up_to {
         return None;
     }
     // Shapes, finiteness and symmetry: on any failure the general path reports it.

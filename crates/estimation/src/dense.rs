@@ -1,9 +1,10 @@
 //! Column-major slice kernels for the per-step recursions: plain loops, no allocation.
 //!
 //! Matrix `a` with `r` rows stores entry `(i, j)` at `a[i + j * r]`. The orders here are
-//! those of a plant model (a handful of states), where loops beat any dispatch.
+//! those of a plant model (a handful of states), where loops beat any dispatch; products
+//! of 64 x 64 entries and more go to faer.
 
-use faer::MatRef;
+use faer::{Accum, MatMut, MatRef, Par};
 
 /// Read access to a dense matrix: a column-major slice or a faer view.
 pub(crate) trait View {
@@ -113,6 +114,10 @@ pub(crate) fn gemv_slice(y: &mut [f64], start: Start<'_>, a: &[f64], x: &[f64], 
             Start::From(base) => y.copy_from_slice(base),
         }
         let rows = y.len();
+        if rows * x.len() >= FAER_GEMV_FROM {
+            faer_gemv(y, a, x, alpha);
+            return;
+        }
         for (col, &xj) in a.chunks_exact(rows).zip(x) {
             let s = alpha * xj;
             for (yi, aij) in y.iter_mut().zip(col) {
@@ -299,11 +304,52 @@ pub(crate) fn feedback_law<const N: usize, const M: usize>(
     u
 }
 
+/// Matrix sizes (rows x columns) from which the per-step products go to faer's
+/// matrix-vector kernels (SIMD, blocked) instead of the plain loops: bench-compare's
+/// scaling study had our step slower than a numpy step from n = 128 on (45 us against
+/// 24 us at n = 256). Below it the loops win (no dispatch) and keep their exact operation
+/// order; above it the result is deterministic on a given machine, as faer is.
+const FAER_GEMV_FROM: usize = 64 * 64;
+
+/// `y += alpha a x` by faer (`a` column-major, `y.len()` rows, `x.len()` columns).
+#[inline(never)]
+fn faer_gemv(y: &mut [f64], a: &[f64], x: &[f64], alpha: f64) {
+    let (rows, cols) = (y.len(), x.len());
+    let Some(a) = a.get(..rows * cols) else {
+        return;
+    };
+    faer::linalg::matmul::matmul(
+        MatMut::from_column_major_slice_mut(y, rows, 1),
+        Accum::Add,
+        MatRef::from_column_major_slice(a, rows, cols),
+        MatRef::from_column_major_slice(x, cols, 1),
+        alpha,
+        Par::Seq,
+    );
+}
+
 /// `u = u0 - K x` for any orders (`K` `u.len() x x.len()` row-major).
 #[inline]
 pub(crate) fn feedback_law_general(u: &mut [f64], u0: &[f64], k: &[f64], x: &[f64]) {
     if x.is_empty() {
         u.copy_from_slice(u0);
+        return;
+    }
+    if u.len() * x.len() >= FAER_GEMV_FROM {
+        // Row-major K is column-major K' (x.len() rows): u = u0 - (K')' x.
+        u.copy_from_slice(u0);
+        let Some(k) = k.get(..u.len() * x.len()) else {
+            return;
+        };
+        let (m, n) = (u.len(), x.len());
+        faer::linalg::matmul::matmul(
+            MatMut::from_column_major_slice_mut(u, m, 1),
+            Accum::Add,
+            MatRef::from_column_major_slice(k, n, m).transpose(),
+            MatRef::from_column_major_slice(x, n, 1),
+            -1.0,
+            Par::Seq,
+        );
         return;
     }
     for ((ui, &u0i), row) in u.iter_mut().zip(u0).zip(k.chunks_exact(x.len())) {
@@ -364,4 +410,60 @@ macro_rules! fixed_kernel3 {
             _ => None,
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seeded SplitMix64 numbers in [-1, 1).
+    fn stream(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The faer branch (from 64 x 64 entries) gives the plain sums to rounding: each entry
+    /// within 4 n eps of the sum of absolute terms (the classical dot-product bound).
+    #[test]
+    fn large_products_through_faer_match_the_plain_sums() {
+        let mut next = stream(7);
+        for (rows, cols) in [(64, 64), (80, 70), (100, 400), (5, 1000)] {
+            assert!(rows * cols >= FAER_GEMV_FROM);
+            let a: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
+            let x: Vec<f64> = (0..cols).map(|_| next()).collect();
+            let base: Vec<f64> = (0..rows).map(|_| next()).collect();
+            let alpha = -0.75;
+            let mut y = vec![0.0; rows];
+            gemv_slice(&mut y, Start::From(&base), &a, &x, alpha);
+            for i in 0..rows {
+                let (mut want, mut abs) = (base[i], base[i].abs());
+                for j in 0..cols {
+                    want += alpha * a[i + j * rows] * x[j];
+                    abs += (alpha * a[i + j * rows] * x[j]).abs();
+                }
+                let tol = 4.0 * cols as f64 * f64::EPSILON * abs;
+                assert!((y[i] - want).abs() <= tol, "{rows}x{cols} row {i}");
+            }
+            // u = u0 - K x with K row-major (rows x cols).
+            let mut u = vec![0.0; rows];
+            let k: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
+            feedback_law_general(&mut u, &base, &k, &x);
+            for i in 0..rows {
+                let (mut want, mut abs) = (base[i], base[i].abs());
+                for j in 0..cols {
+                    want -= k[i * cols + j] * x[j];
+                    abs += (k[i * cols + j] * x[j]).abs();
+                }
+                let tol = 4.0 * cols as f64 * f64::EPSILON * abs;
+                assert!((u[i] - want).abs() <= tol, "feedback {rows}x{cols} row {i}");
+            }
+        }
+    }
 }

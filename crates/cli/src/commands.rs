@@ -26,10 +26,11 @@ fn render(command: Command, out: &impl Serialize) -> Result<String, CliError> {
 }
 
 /// Largest 1-norm of a matrix handed to the matrix exponential, $2^{500} \approx 3.3 \cdot
-/// 10^{150}$. Beyond it the norm estimates of `lqg_linalg::expm` overflow (the library
-/// then panics on an integer overflow or spins through billions of squarings), so the
-/// command refuses such input as too large; `e^a` overflows anyway for all but special
-/// (nilpotent or skew) matrices of that size.
+/// 10^{150}$. `lqg_linalg::expm` itself copes with any finite input (it reports a
+/// non-finite result as an error), but beyond this norm it would square hundreds of
+/// times towards an overflow: `e^a` overflows anyway for all but special (nilpotent or
+/// skew) matrices of that size, so the command refuses such input as too large, with a
+/// message that says so.
 const MAX_EXPM_NORM: f64 = 3.273_390_607_896_142e150;
 
 /// The 1-norm (largest absolute column sum) of `m` scaled by `factor`; may be infinite.

@@ -75,6 +75,85 @@ pub(crate) fn expect_len(name: &str, v: &[f64], expected: usize) {
     );
 }
 
+/// The [`Observer`] implementation the two steady-state observers share: the same
+/// fields (`n`, `m`, `p`, `mn`, `estimate`, `innovation` and the three kernels picked in
+/// `new`), the same length checks, the same dispatch. `prediction` names the field that
+/// holds $\bar x$ (the predictive observer's estimate is its prediction); `reset` runs
+/// before `estimate` is set and the innovation cleared.
+macro_rules! steady_state_observer {
+    ($ty:ty, prediction: $pred:ident, reset: |$s:ident, $x0:ident| $reset:block) => {
+        impl Observer for $ty {
+            fn states(&self) -> usize {
+                self.n
+            }
+            fn outputs(&self) -> usize {
+                self.p
+            }
+            fn inputs(&self) -> usize {
+                self.m
+            }
+            /// # Panics
+            /// When `y` does not have length [`outputs`](Observer::outputs).
+            #[inline]
+            fn correct(&mut self, y: &[f64]) {
+                $crate::filtering::expect_len("y", y, self.p);
+                let kernel = self.correct_kernel;
+                kernel(self, y);
+            }
+            /// # Panics
+            /// When `u` does not have length [`inputs`](Observer::inputs).
+            #[inline]
+            fn predict(&mut self, u: &[f64]) {
+                $crate::filtering::expect_len("u", u, self.m);
+                let kernel = self.predict_kernel;
+                kernel(self, u);
+            }
+            /// Correction, $u = u_0 - K \hat x$ and prediction in one kernel (the same
+            /// bits as the three calls).
+            ///
+            /// # Panics
+            /// When `y`, `u0`, `k` or `u` has the wrong length.
+            #[inline]
+            fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
+                // One test for the four lengths (nonzero when any differs).
+                let wrong = (y.len() ^ self.p)
+                    | (u.len() ^ self.m)
+                    | (u0.len() ^ self.m)
+                    | (k.len() ^ self.mn);
+                if wrong != 0 {
+                    $crate::filtering::feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
+                }
+                let kernel = self.feedback_kernel;
+                kernel(self, y, u0, k, u);
+            }
+            fn estimate(&self) -> &[f64] {
+                &self.estimate
+            }
+            fn prediction(&self) -> &[f64] {
+                &self.$pred
+            }
+            fn innovation(&self) -> &[f64] {
+                &self.innovation
+            }
+            /// Sets the estimate (and prediction) to `x0` and the innovation to zero.
+            ///
+            /// # Panics
+            /// When `x0` does not have length [`states`](Observer::states).
+            fn reset(&mut self, x0: &[f64]) {
+                $crate::filtering::expect_len("x0", x0, self.n);
+                {
+                    let $s = &mut *self;
+                    let $x0 = x0;
+                    $reset
+                }
+                self.estimate.copy_from_slice(x0);
+                self.innovation.fill(0.0);
+            }
+        }
+    };
+}
+pub(crate) use steady_state_observer;
+
 /// The steady-state Kalman filtering observer of paper eqs. (12)-(13) (MATLAB: the
 /// "current" estimator of `kalman`, `estim(sys, L, 'current')` form):
 ///
@@ -266,70 +345,6 @@ impl FilteringObserver {
     }
 }
 
-impl Observer for FilteringObserver {
-    fn states(&self) -> usize {
-        self.n
-    }
-    fn outputs(&self) -> usize {
-        self.p
-    }
-    fn inputs(&self) -> usize {
-        self.m
-    }
-    /// Eq. (12): $\nu = y(k) - C \bar x(k)$, $\hat x(k) = \bar x(k) + M \nu$.
-    ///
-    /// # Panics
-    /// When `y` does not have length [`outputs`](Observer::outputs).
-    #[inline]
-    fn correct(&mut self, y: &[f64]) {
-        expect_len("y", y, self.p);
-        let kernel = self.correct_kernel;
-        kernel(self, y);
-    }
-    /// Eq. (13): $\bar x(k+1) = F \hat x(k) + G u(k)$; the estimate stays $\hat x(k)$
-    /// until the next [`correct`](Observer::correct).
-    ///
-    /// # Panics
-    /// When `u` does not have length [`inputs`](Observer::inputs).
-    #[inline]
-    fn predict(&mut self, u: &[f64]) {
-        expect_len("u", u, self.m);
-        let kernel = self.predict_kernel;
-        kernel(self, u);
-    }
-    /// Eq. (12), $u = u_0 - K \hat x(k)$ and eq. (13) in one kernel (the same bits as the
-    /// three calls).
-    ///
-    /// # Panics
-    /// When `y`, `u0`, `k` or `u` has the wrong length.
-    #[inline]
-    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        // One test for the four lengths (nonzero when any differs).
-        let wrong =
-            (y.len() ^ self.p) | (u.len() ^ self.m) | (u0.len() ^ self.m) | (k.len() ^ self.mn);
-        if wrong != 0 {
-            feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
-        }
-        let kernel = self.feedback_kernel;
-        kernel(self, y, u0, k, u);
-    }
-    fn estimate(&self) -> &[f64] {
-        &self.estimate
-    }
-    fn prediction(&self) -> &[f64] {
-        &self.prediction
-    }
-    fn innovation(&self) -> &[f64] {
-        &self.innovation
-    }
-    /// Sets $\bar x = \hat x =$ `x0` and the innovation to zero.
-    ///
-    /// # Panics
-    /// When `x0` does not have length [`states`](Observer::states).
-    fn reset(&mut self, x0: &[f64]) {
-        expect_len("x0", x0, self.n);
-        self.prediction.copy_from_slice(x0);
-        self.estimate.copy_from_slice(x0);
-        self.innovation.fill(0.0);
-    }
-}
+steady_state_observer!(FilteringObserver, prediction: prediction, reset: |o, x0| {
+    o.prediction.copy_from_slice(x0);
+});

@@ -4,7 +4,7 @@
 use crate::dense::{
     Start, feedback_law, feedback_law_general, gemv_acc, gemv_fixed, gemv_slice, load, to_vec,
 };
-use crate::filtering::{FeedbackKernel, Kernel, expect_len, feedback_lengths, validate};
+use crate::filtering::{FeedbackKernel, Kernel, steady_state_observer, validate};
 use crate::{Dlqe, EstimationError, Observer};
 use faer::MatRef;
 
@@ -201,72 +201,7 @@ impl PredictiveObserver {
     }
 }
 
-impl Observer for PredictiveObserver {
-    fn states(&self) -> usize {
-        self.n
-    }
-    fn outputs(&self) -> usize {
-        self.p
-    }
-    fn inputs(&self) -> usize {
-        self.m
-    }
-    /// $\nu = y(k) - C \hat x(k \mid k-1)$; the estimate does not change.
-    ///
-    /// # Panics
-    /// When `y` does not have length [`outputs`](Observer::outputs).
-    #[inline]
-    fn correct(&mut self, y: &[f64]) {
-        expect_len("y", y, self.p);
-        let kernel = self.correct_kernel;
-        kernel(self, y);
-    }
-    /// $\hat x(k+1) = F \hat x(k) + G u(k) + L \nu$ with the innovation of the last
-    /// [`correct`](Observer::correct) (zero after [`reset`](Observer::reset)).
-    ///
-    /// # Panics
-    /// When `u` does not have length [`inputs`](Observer::inputs).
-    #[inline]
-    fn predict(&mut self, u: &[f64]) {
-        expect_len("u", u, self.m);
-        let kernel = self.predict_kernel;
-        kernel(self, u);
-    }
-    /// The innovation, $u = u_0 - K \hat x(k \mid k-1)$ and the prediction in one kernel
-    /// (the same bits as the three calls).
-    ///
-    /// # Panics
-    /// When `y`, `u0`, `k` or `u` has the wrong length.
-    #[inline]
-    fn step_feedback(&mut self, y: &[f64], u0: &[f64], k: &[f64], u: &mut [f64]) {
-        // One test for the four lengths (nonzero when any differs).
-        let wrong =
-            (y.len() ^ self.p) | (u.len() ^ self.m) | (u0.len() ^ self.m) | (k.len() ^ self.mn);
-        if wrong != 0 {
-            feedback_lengths(self.p, self.m, self.mn, y, u0, k, u);
-        }
-        let kernel = self.feedback_kernel;
-        kernel(self, y, u0, k, u);
-    }
-    fn estimate(&self) -> &[f64] {
-        &self.estimate
-    }
-    fn prediction(&self) -> &[f64] {
-        &self.estimate
-    }
-    fn innovation(&self) -> &[f64] {
-        &self.innovation
-    }
-    /// Sets $\hat x =$ `x0` and the innovation to zero.
-    ///
-    /// # Panics
-    /// When `x0` does not have length [`states`](Observer::states).
-    fn reset(&mut self, x0: &[f64]) {
-        expect_len("x0", x0, self.n);
-        self.estimate.copy_from_slice(x0);
-        self.innovation.fill(0.0);
-    }
-}
+steady_state_observer!(PredictiveObserver, prediction: estimate, reset: |_o, _x0| {});
 
 /// [`predict_fixed`] for one, two or three outputs, as a two-parameter kernel for
 /// `fixed_kernel!`.

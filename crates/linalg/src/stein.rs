@@ -102,6 +102,27 @@ pub(crate) struct SmithWork {
     inc: Vec<f64>,
 }
 
+impl SmithWork {
+    /// Sizes the scratch for order `n` and loads $T = \mathrm{op}(A)$ into `t`.
+    fn prepare(&mut self, a: &[f64], op: Op, n: usize) {
+        let nn = n * n;
+        self.t.resize(nn, 0.0);
+        self.t2.resize(nn, 0.0);
+        self.tx.resize(nn, 0.0);
+        self.inc.resize(nn, 0.0);
+        match op {
+            Op::N => self.t.copy_from_slice(a),
+            Op::T => {
+                for j in 0..n {
+                    for i in 0..n {
+                        self.t[i + j * n] = a[j + i * n];
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Overwrites `x` (holding $Q$ on entry) with the solution of $X = T X T^T + Q$ where
 /// $T = \mathrm{op}(A)$; returns the number of doubling steps. Stops when an increment
 /// is below `rel_tol` times the sum (machine epsilon for a full-accuracy solve; a Newton
@@ -114,21 +135,7 @@ pub(crate) fn smith_in_place(
     rel_tol: f64,
     ws: &mut SmithWork,
 ) -> usize {
-    let nn = n * n;
-    ws.t.resize(nn, 0.0);
-    ws.t2.resize(nn, 0.0);
-    ws.tx.resize(nn, 0.0);
-    ws.inc.resize(nn, 0.0);
-    match op {
-        Op::N => ws.t.copy_from_slice(a),
-        Op::T => {
-            for j in 0..n {
-                for i in 0..n {
-                    ws.t[i + j * n] = a[j + i * n];
-                }
-            }
-        }
-    }
+    ws.prepare(a, op, n);
     let mut iterations = 0;
     while iterations < MAX_DOUBLINGS {
         iterations += 1;
@@ -240,21 +247,7 @@ pub(crate) fn smith_symmetric_in_place(
     abs_tol: f64,
     ws: &mut SmithWork,
 ) -> usize {
-    let nn = n * n;
-    ws.t.resize(nn, 0.0);
-    ws.t2.resize(nn, 0.0);
-    ws.tx.resize(nn, 0.0);
-    ws.inc.resize(nn, 0.0);
-    match op {
-        Op::N => ws.t.copy_from_slice(a),
-        Op::T => {
-            for j in 0..n {
-                for i in 0..n {
-                    ws.t[i + j * n] = a[j + i * n];
-                }
-            }
-        }
-    }
+    ws.prepare(a, op, n);
     let mut iterations = 0;
     while iterations < MAX_DOUBLINGS {
         iterations += 1;

@@ -412,11 +412,7 @@ impl<'w> AbsPowers<'w> {
     fn new(abs_a: &'w [f64], n: usize, v: &'w mut [f64], w: &'w mut [f64]) -> Self {
         v.fill(1.0);
         let top = abs_a.iter().fold(0.0_f64, |m, &x| m.max(x));
-        let a_exp = if top > 0.0 && top.is_finite() {
-            (top.log2().floor() as i32).clamp(-1000, 1000)
-        } else {
-            0
-        };
+        let a_exp = abs_scale_exponent(top);
         Self {
             abs_a,
             n,
@@ -449,36 +445,64 @@ impl<'w> AbsPowers<'w> {
             if big == 0.0 {
                 return f64::NEG_INFINITY;
             }
-            // Keep the vector in range with exact power-of-two rescaling.
-            if !(pow2(-500)..=pow2(500)).contains(&big) {
-                let e = big.log2().floor() as i32;
-                for x in self.v.iter_mut() {
-                    *x = scale_pow2(*x, -e);
-                }
-                self.exp += e;
-            }
+            keep_in_range(self.v, &mut self.exp, big);
         }
-        let big = self.v.iter().fold(0.0_f64, |m, &x| m.max(x));
-        if big == 0.0 {
-            f64::NEG_INFINITY
-        } else {
-            big.log2() + f64::from(self.exp)
-        }
+        log2_scaled_max(self.v, self.exp)
     }
 
     /// The correction ℓ(2^{-s} A, m) of Al-Mohy & Higham (2009), eq. 5.4: extra squarings
     /// needed because |A| is far from normal.
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
         let p = 2 * m + 1;
-        let log2_abs = self.log2_norm(p);
-        if log2_abs == f64::NEG_INFINITY {
-            return 0;
-        }
-        // α(2^{-s} A) = |c| || |A|^p || 2^{-ps} / (||A|| 2^{-s}).
-        let log2_alpha = log2_abs - recip_c(m).log2() - log2_norm_a - (2 * m) as f64 * f64::from(s);
-        let l = ((log2_alpha - LOG2_U) / (2 * m) as f64).ceil();
-        if l > 0.0 { l as u32 } else { 0 }
+        ell_from(self.log2_norm(p), m, log2_norm_a, s)
     }
+}
+
+/// The exponent `a_exp` with which `|A|` (largest entry `top`) enters the power products
+/// scaled by `2^{-a_exp}`, its largest entry then in `[1, 2)`.
+#[inline(always)]
+pub(crate) fn abs_scale_exponent(top: f64) -> i32 {
+    if top > 0.0 && top.is_finite() {
+        (top.log2().floor() as i32).clamp(-1000, 1000)
+    } else {
+        0
+    }
+}
+
+/// Keeps the power vector `v` (largest entry `big`, not zero) in range by an exact
+/// power-of-two rescaling recorded in `exp`.
+#[inline(always)]
+pub(crate) fn keep_in_range(v: &mut [f64], exp: &mut i32, big: f64) {
+    if !(pow2(-500)..=pow2(500)).contains(&big) {
+        let e = big.log2().floor() as i32;
+        for x in v.iter_mut() {
+            *x = scale_pow2(*x, -e);
+        }
+        *exp += e;
+    }
+}
+
+/// `log2 (2^exp max(v))`, `-inf` for a zero vector.
+#[inline(always)]
+pub(crate) fn log2_scaled_max(v: &[f64], exp: i32) -> f64 {
+    let big = v.iter().fold(0.0_f64, |m, &x| m.max(x));
+    if big == 0.0 {
+        f64::NEG_INFINITY
+    } else {
+        big.log2() + f64::from(exp)
+    }
+}
+
+/// The correction ℓ(2^{-s} A, m) from `log2_abs` = log2 || |A|^{2m+1} ||_1 (`-inf` for a
+/// zero power): α(2^{-s} A) = |c| || |A|^p || 2^{-ps} / (||A|| 2^{-s}).
+#[inline(always)]
+pub(crate) fn ell_from(log2_abs: f64, m: usize, log2_norm_a: f64, s: u32) -> u32 {
+    if log2_abs == f64::NEG_INFINITY {
+        return 0;
+    }
+    let log2_alpha = log2_abs - recip_c(m).log2() - log2_norm_a - (2 * m) as f64 * f64::from(s);
+    let l = ((log2_alpha - LOG2_U) / (2 * m) as f64).ceil();
+    if l > 0.0 { l as u32 } else { 0 }
 }
 
 /// `c = a * b` for `n x n` column-major matrices.

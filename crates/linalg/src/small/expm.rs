@@ -7,8 +7,8 @@
 
 use super::{Sq, lu_factor, lu_solve, mul, norm1_nan_inf, zeros};
 use crate::expm::{
-    B3, B5, B7, B9, B13, ExpmInfo, LOG2_U, PowerNorms, Shape, THETA, exp_offdiag, pow2, recip_c,
-    scale_pow2, squarings_for,
+    B3, B5, B7, B9, B13, ExpmInfo, PowerNorms, Shape, THETA, abs_scale_exponent, ell_from,
+    exp_offdiag, keep_in_range, log2_scaled_max, pow2, scale_pow2, squarings_for,
 };
 use faer::{Mat, MatRef};
 
@@ -71,11 +71,7 @@ impl<const N: usize> AbsPowers<N> {
                 top = top.max(abs_a[i][j]);
             }
         }
-        let a_exp = if top > 0.0 && top.is_finite() {
-            (top.log2().floor() as i32).clamp(-1000, 1000)
-        } else {
-            0
-        };
+        let a_exp = abs_scale_exponent(top);
         // The general kernel multiplies by the scale inside every product; the same
         // rounded factor `x * a_scale`, formed once.
         let a_scale = scale_pow2(1.0, -a_exp);
@@ -106,31 +102,13 @@ impl<const N: usize> AbsPowers<N> {
             if big == 0.0 {
                 return f64::NEG_INFINITY;
             }
-            if !(pow2(-500)..=pow2(500)).contains(&big) {
-                let e = big.log2().floor() as i32;
-                for x in self.v.iter_mut() {
-                    *x = scale_pow2(*x, -e);
-                }
-                self.exp += e;
-            }
+            keep_in_range(&mut self.v, &mut self.exp, big);
         }
-        let big = self.v.iter().fold(0.0_f64, |m, &x| m.max(x));
-        if big == 0.0 {
-            f64::NEG_INFINITY
-        } else {
-            big.log2() + f64::from(self.exp)
-        }
+        log2_scaled_max(&self.v, self.exp)
     }
 
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
-        let p = 2 * m + 1;
-        let log2_abs = self.log2_norm(p);
-        if log2_abs == f64::NEG_INFINITY {
-            return 0;
-        }
-        let log2_alpha = log2_abs - recip_c(m).log2() - log2_norm_a - (2 * m) as f64 * f64::from(s);
-        let l = ((log2_alpha - LOG2_U) / (2 * m) as f64).ceil();
-        if l > 0.0 { l as u32 } else { 0 }
+        ell_from(self.log2_norm(2 * m + 1), m, log2_norm_a, s)
     }
 }
 

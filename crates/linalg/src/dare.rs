@@ -243,8 +243,9 @@ pub fn dare_condition(
     let k = dense::to_vec(solution.k.as_ref());
     let mut w = Work::new(n, m);
     // The bound below is tighter with an accurate residual: compensated up to order 32
-    // whatever the solver used (this is not a hot path).
-    let res = evaluate(&p, &x, &mut w, n <= COMPENSATED_UP_TO)?;
+    // whatever the solver used (this is not a hot path). Only its entries (`w.res`) enter
+    // the bound, not its relative norm.
+    evaluate(&p, &x, &mut w, n <= COMPENSATED_UP_TO)?;
     let nn = n * n;
     // Closed loop A_c = A - B K.
     let mut ac = p.a.clone();
@@ -284,7 +285,6 @@ pub fn dare_condition(
         bound += w.res[i].abs() + gamma * (e[i] + p.q[i].abs() + xa[i]);
     }
     let x1 = xa.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-    let _ = res;
     Ok(DareCondition {
         sep,
         condition,

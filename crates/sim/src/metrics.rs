@@ -2,6 +2,7 @@
 //! angle, control effort, the realised cost of eq. 20) and the observer's accuracy and
 //! consistency (Figs. 4-5).
 
+use crate::simulation::{Dims, with_dims};
 use crate::{Simulation, Trajectory, chi2_quantile};
 use serde::{Deserialize, Serialize};
 
@@ -140,9 +141,10 @@ impl Consistency {
     }
 }
 
-/// The first entry of largest magnitude of `values[offset + stride * k]`, `k < len`.
-fn peak(values: &[f64], offset: usize, stride: usize, len: usize, dt: f64) -> Peak {
-    let v = |k: usize| values[offset + stride * k];
+/// The first sample of largest magnitude of `v(0), ..., v(len - 1)` (strictly larger
+/// values replace the best; NaN never does).
+#[inline]
+fn peak(v: impl Fn(usize) -> f64, len: usize, dt: f64) -> Peak {
     let (mut best, mut top) = (0, v(0).abs());
     for k in 1..len {
         let a = v(k).abs();
@@ -159,6 +161,46 @@ fn peak(values: &[f64], offset: usize, stride: usize, len: usize, dt: f64) -> Pe
     }
 }
 
+/// The noise-free output $(C x)_i$ of one sample, summed in state order: the value every
+/// servo metric reads.
+#[inline]
+fn output_of(c: &[f64], p: usize, i: usize, xk: &[f64]) -> f64 {
+    xk.iter()
+        .enumerate()
+        .map(|(j, x)| c[i + j * p] * x)
+        .sum::<f64>()
+}
+
+/// $(v - v_0)^T W (v - v_0)$ for a symmetric `W` (column-major, `d x d`):
+/// $\sum_j e_j \sum_i w_{ij} e_i$ with $e = v - v_0$, each sum in index order. Every
+/// weight takes part, so a non-finite deviation makes the value NaN or infinite even
+/// where its weight is zero (0 * inf is NaN).
+#[inline(always)]
+fn quadratic(w: &[f64], v: &[f64], v0: &[f64]) -> f64 {
+    let d = v.len();
+    let mut acc = 0.0;
+    for j in 0..d {
+        let mut col = 0.0;
+        for i in 0..d {
+            col += w[i + j * d] * (v[i] - v0[i]);
+        }
+        acc += (v[j] - v0[j]) * col;
+    }
+    acc
+}
+
+/// Every scalar of [`ServoMetrics`] but the output peaks.
+struct ServoScan {
+    initial: f64,
+    target: f64,
+    rise: Option<Rise>,
+    settling: Option<Instant>,
+    overshoot_percent: f64,
+    peak_control: Peak,
+    total_control_effort: f64,
+    cost: f64,
+}
+
 impl Simulation {
     /// The metrics of a run of this simulation: [`ServoMetrics`] (for `servo` and
     /// `finite_horizon`) and [`ObserverMetrics`].
@@ -169,32 +211,36 @@ impl Simulation {
         }
     }
 
-    /// The servo response of the first tracked output, Figs. 6-8; None for open loop.
-    pub fn servo_metrics(&self, traj: &Trajectory) -> Option<ServoMetrics> {
-        let &out = self.tracked.first()?;
-        let (n, m, p, nr, s, dt) = (
-            self.n,
-            self.m,
-            self.p,
-            self.tracked.len(),
-            traj.steps,
-            self.dt,
-        );
-        // The noise-free outputs C x(k), each evaluated once and stored by output
-        // (`ys[i * s + k]`): the scans below read contiguous columns.
-        let c = &self.c;
-        let mut ys = vec![0.0; s * p];
-        for (k, xk) in traj.x.chunks_exact(n).enumerate() {
-            for i in 0..p {
-                ys[i * s + k] = xk
-                    .iter()
-                    .enumerate()
-                    .map(|(j, x)| c[i + j * p] * x)
-                    .sum::<f64>();
-            }
-        }
-        let yo = &ys[out * s..(out + 1) * s];
-        let initial = yo[0];
+    /// The peak of the noise-free output $(C x)_i$ over the run.
+    fn output_peak(&self, traj: &Trajectory, i: usize) -> Peak {
+        with_dims!((self.n, self.p, self.m), d => self.output_peak_in(d, traj, i))
+    }
+
+    /// [`output_peak`](Self::output_peak) for the orders `d`.
+    #[inline(always)]
+    fn output_peak_in<D: Dims>(&self, d: D, traj: &Trajectory, i: usize) -> Peak {
+        let (n, p, s) = (d.n(), d.p(), traj.steps);
+        let (c, x) = (&self.c[..p * n], &traj.x[..s * n]);
+        peak(|k| output_of(c, p, i, &x[k * n..(k + 1) * n]), s, self.dt)
+    }
+
+    /// The scalars of the servo response of output `out`, allocation-free.
+    fn servo_scan(&self, traj: &Trajectory, out: usize) -> ServoScan {
+        with_dims!((self.n, self.p, self.m), d => self.servo_scan_in(d, traj, out))
+    }
+
+    /// [`servo_scan`](Self::servo_scan) for the orders `d`: one pass over the samples for
+    /// rise, settling and overshoot (the first, last or largest sample of each
+    /// definition, as a scan of the whole run finds it) and the realised cost, then the
+    /// input peak and the effort.
+    #[inline(always)]
+    fn servo_scan_in<D: Dims>(&self, d: D, traj: &Trajectory, out: usize) -> ServoScan {
+        let (n, m, p) = (d.n(), d.m(), d.p());
+        let (nr, s, dt) = (self.tracked.len(), traj.steps, self.dt);
+        let c = &self.c[..p * n];
+        let (x, xr) = (&traj.x[..s * n], &traj.x_ref[..s * n]);
+        let (u, ur) = (&traj.u[..s * m], &traj.u_ref[..s * m]);
+        let initial = output_of(c, p, out, &x[..n]);
         let target = traj.r[(s - 1) * nr];
         let step = target - initial;
         let dir = if step >= 0.0 { 1.0 } else { -1.0 };
@@ -202,130 +248,122 @@ impl Simulation {
             k,
             t: k as f64 * dt,
         };
-        let rise = if step != 0.0 {
-            let progress = |y: f64| (y - initial) / step;
-            let k10 = yo.iter().position(|&y| progress(y) >= 0.1);
-            let k90 = yo.iter().position(|&y| progress(y) >= 0.9);
-            match (k10, k90) {
-                (Some(a), Some(b)) => Some(Rise {
-                    from: inst(a),
-                    to: inst(b),
-                    seconds: (b - a) as f64 * dt,
-                }),
-                _ => None,
-            }
-        } else {
-            None
-        };
         let band = self.metrics.settling_band * step.abs();
         let inside = |y: f64| (y - target).abs() <= band;
-        let settling = if inside(yo[s - 1]) {
-            // The first sample of the run of samples inside the band that ends the run.
-            let outside = yo.iter().rposition(|&y| !inside(y));
-            Some(inst(outside.map_or(0, |k| k + 1)))
-        } else {
-            None
-        };
-        let overshoot_percent = if step != 0.0 {
-            yo.iter()
-                .map(|&y| (y - target) * dir / step.abs() * 100.0)
-                .fold(0.0f64, f64::max)
-        } else {
-            0.0
-        };
-        let output_peaks = ys
-            .chunks_exact(s)
-            .map(|col| peak(col, 0, 1, s, dt))
-            .collect();
-        let peak_control = {
-            let mut best = peak(&traj.u, 0, m, s, dt);
-            for i in 1..m {
-                let pk = peak(&traj.u, i, m, s, dt);
-                if pk.value.abs() > best.value.abs() {
-                    best = pk;
+        let (mut k10, mut k90, mut last_outside) = (None, None, None);
+        let mut overshoot_percent = 0.0f64;
+        let mut last = initial;
+        let mut cost = 0.0;
+        for k in 0..s {
+            let (xk, uk) = (&x[k * n..(k + 1) * n], &u[k * m..(k + 1) * m]);
+            let y = output_of(c, p, out, xk);
+            if step != 0.0 {
+                let progress = (y - initial) / step;
+                if k10.is_none() && progress >= 0.1 {
+                    k10 = Some(k);
                 }
+                if k90.is_none() && progress >= 0.9 {
+                    k90 = Some(k);
+                }
+                overshoot_percent =
+                    f64::max(overshoot_percent, (y - target) * dir / step.abs() * 100.0);
             }
-            best
-        };
-        let total_control_effort = traj.u.iter().map(|u| u * u).sum();
-        let cost = self.cost_weights.as_ref().map_or(0.0, |(q, r)| {
-            // The deviations of each sample, formed once; the sum in the order k, then
-            // j, then i, over the nonzero weights only while the deviations are finite
-            // (then a zero weight adds an exact zero to a sum that starts at +0: the
-            // same value), over all weights otherwise (0 * inf is NaN).
-            let mut v = 0.0;
-            let (mut e, mut w) = (vec![0.0; n], vec![0.0; m]);
-            let nonzero = |a: &[f64], d: usize| -> Vec<(usize, usize, f64)> {
-                (0..d)
-                    .flat_map(|j| (0..d).map(move |i| (i, j)))
-                    .filter(|&(i, j)| a[i + j * d] != 0.0)
-                    .map(|(i, j)| (i, j, a[i + j * d]))
-                    .collect()
-            };
-            let (qn, rn) = (nonzero(q, n), nonzero(r, m));
-            let weigh = |v: &mut f64, e: &[f64], a: &[f64], sparse: &[(usize, usize, f64)]| {
-                let mut finite = true;
-                for x in e {
-                    finite &= x.is_finite();
-                }
-                if finite {
-                    for &(i, j, aij) in sparse {
-                        *v += e[i] * aij * e[j];
-                    }
-                } else {
-                    let d = e.len();
-                    for j in 0..d {
-                        for i in 0..d {
-                            *v += e[i] * a[i + j * d] * e[j];
-                        }
-                    }
-                }
-            };
-            let (x, xr) = (&traj.x[..s * n], &traj.x_ref[..s * n]);
-            let (u, ur) = (&traj.u[..s * m], &traj.u_ref[..s * m]);
-            for k in 0..s {
-                let (xk, xrk) = (&x[k * n..(k + 1) * n], &xr[k * n..(k + 1) * n]);
-                for i in 0..n {
-                    e[i] = xk[i] - xrk[i];
-                }
-                weigh(&mut v, &e, q, &qn);
-                let (uk, urk) = (&u[k * m..(k + 1) * m], &ur[k * m..(k + 1) * m]);
-                for i in 0..m {
-                    w[i] = uk[i] - urk[i];
-                }
-                weigh(&mut v, &w, r, &rn);
+            if !inside(y) {
+                last_outside = Some(k);
             }
-            v
-        });
-        Some(ServoMetrics {
-            output: out,
+            last = y;
+            if let Some((q, r)) = &self.cost_weights {
+                let (xrk, urk) = (&xr[k * n..(k + 1) * n], &ur[k * m..(k + 1) * m]);
+                cost += quadratic(&q[..n * n], xk, xrk) + quadratic(&r[..m * m], uk, urk);
+            }
+        }
+        let rise = match (k10, k90) {
+            (Some(a), Some(b)) => Some(Rise {
+                from: inst(a),
+                to: inst(b),
+                seconds: (b - a) as f64 * dt,
+            }),
+            _ => None,
+        };
+        // The first sample of the run of samples inside the band that ends the run.
+        let settling = inside(last).then(|| inst(last_outside.map_or(0, |k| k + 1)));
+        let mut peak_control = peak(|k| u[k * m], s, dt);
+        for i in 1..m {
+            let pk = peak(|k| u[k * m + i], s, dt);
+            if pk.value.abs() > peak_control.value.abs() {
+                peak_control = pk;
+            }
+        }
+        ServoScan {
             initial,
             target,
             rise,
             settling,
             overshoot_percent,
-            output_peaks,
             peak_control,
-            total_control_effort,
+            total_control_effort: u.iter().map(|u| u * u).sum(),
             cost,
+        }
+    }
+
+    /// The servo response of the first tracked output, Figs. 6-8; None for open loop.
+    pub fn servo_metrics(&self, traj: &Trajectory) -> Option<ServoMetrics> {
+        let &out = self.tracked.first()?;
+        let scan = self.servo_scan(traj, out);
+        Some(ServoMetrics {
+            output: out,
+            initial: scan.initial,
+            target: scan.target,
+            rise: scan.rise,
+            settling: scan.settling,
+            overshoot_percent: scan.overshoot_percent,
+            output_peaks: (0..self.p).map(|i| self.output_peak(traj, i)).collect(),
+            peak_control: scan.peak_control,
+            total_control_effort: scan.total_control_effort,
+            cost: scan.cost,
         })
+    }
+
+    /// The scalar metrics of a run as numbers (NaN where undefined), in the order of
+    /// [`metric_names`](Self::metric_names), appended to `out`: the same values as
+    /// [`metric_values`](Self::metric_values) of [`metrics`](Self::metrics), without
+    /// building [`RunMetrics`] (no allocation for orders up to 8 states and 4 inputs once
+    /// `out` has room; what each Monte Carlo run computes).
+    pub fn metric_values_of(&self, traj: &Trajectory, out: &mut Vec<f64>) {
+        if let Some(&o) = self.tracked.first() {
+            let s = self.servo_scan(traj, o);
+            out.push(s.rise.map_or(f64::NAN, |r| r.seconds));
+            out.push(s.settling.map_or(f64::NAN, |i| i.t));
+            out.push(s.settling.map_or(f64::NAN, |i| i.k as f64));
+            out.push(s.overshoot_percent);
+            for i in 0..self.p {
+                let p = self.output_peak(traj, i);
+                out.push(p.value);
+                out.push(p.at.t);
+            }
+            out.push(s.peak_control.value.abs());
+            out.push(s.total_control_effort);
+            out.push(s.cost);
+        }
+        let b = self.burn_in_of(traj);
+        let first = out.len();
+        out.resize(first + self.n, 0.0);
+        rms_errors(traj, b, &mut out[first..]);
+        out.push(mean_from(&traj.nees, b));
+        out.push(mean_from(&traj.nis, b));
+    }
+
+    /// The first sample the observer metrics count.
+    fn burn_in_of(&self, traj: &Trajectory) -> usize {
+        self.metrics.burn_in.min(traj.steps - 1)
     }
 
     /// RMS estimation error per state against the design's $\sqrt{\operatorname{diag} Z}$,
     /// and the mean NEES and NIS of one run, over samples from `metrics.burn_in` on.
     pub fn observer_metrics(&self, traj: &Trajectory) -> ObserverMetrics {
         let (n, p, s) = (self.n, self.p, traj.steps);
-        let b = self.metrics.burn_in.min(s - 1);
+        let b = self.burn_in_of(traj);
         let cnt = (s - b) as f64;
-        let rms_error = (0..n)
-            .map(|i| {
-                ((b..s)
-                    .map(|k| (traj.x[k * n + i] - traj.x_hat[k * n + i]).powi(2))
-                    .sum::<f64>()
-                    / cnt)
-                    .sqrt()
-            })
-            .collect();
         let rms_innovation = (0..p)
             .map(|i| {
                 ((b..s)
@@ -337,12 +375,37 @@ impl Simulation {
             .collect();
         ObserverMetrics {
             burn_in: b,
-            rms_error,
+            rms_error: {
+                let mut rms = vec![0.0; n];
+                rms_errors(traj, b, &mut rms);
+                rms
+            },
             predicted_std: self.predicted_std.clone(),
             rms_innovation,
             predicted_innovation_std: self.predicted_innovation_std.clone(),
-            mean_nees: traj.nees[b..].iter().sum::<f64>() / cnt,
-            mean_nis: traj.nis[b..].iter().sum::<f64>() / cnt,
+            mean_nees: mean_from(&traj.nees, b),
+            mean_nis: mean_from(&traj.nis, b),
         }
     }
+}
+
+/// The RMS of $x_i - \hat x_i$ over samples `b..` for every state, into `rms` (length
+/// n): the squares of each state summed in sample order, all states in one pass.
+fn rms_errors(traj: &Trajectory, b: usize, rms: &mut [f64]) {
+    let (n, s) = (traj.n, traj.steps);
+    rms.fill(0.0);
+    let (x, x_hat) = (&traj.x[b * n..s * n], &traj.x_hat[b * n..s * n]);
+    for (xk, hk) in x.chunks_exact(n).zip(x_hat.chunks_exact(n)) {
+        for ((r, a), h) in rms.iter_mut().zip(xk).zip(hk) {
+            *r += (a - h).powi(2);
+        }
+    }
+    for r in rms {
+        *r = (*r / (s - b) as f64).sqrt();
+    }
+}
+
+/// The mean of `v[b..]`.
+fn mean_from(v: &[f64], b: usize) -> f64 {
+    v[b..].iter().sum::<f64>() / (v.len() - b) as f64
 }

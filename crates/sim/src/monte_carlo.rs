@@ -165,43 +165,129 @@ pub struct MonteCarlo {
 /// number of threads.
 const CHUNK: usize = 32;
 
-/// The 5, 50 and 95 % percentiles of `v` with linear interpolation between order
-/// statistics (NumPy's default), reordering `v`; `v` non-empty, no NaN.
+/// Buckets of the counting pass of [`Percentiles`].
+const BUCKETS: usize = 1024;
+
+/// The 5, 50 and 95 % percentiles of a sample with linear interpolation between order
+/// statistics (NumPy's default), with reusable scratch for the Monte Carlo reduction,
+/// which takes them of every column at every sample.
 ///
-/// One selection of the median over all of `v`, then the 5 % one among the values below
-/// it and the 95 % one among those above: about half the work of three selections over
-/// all of `v`, and the same order statistics, so the same values.
-fn percentiles_5_50_95(v: &mut [f64]) -> (f64, f64, f64) {
-    let last = (v.len() - 1) as f64;
-    let at = |q: f64| {
-        let pos = q * last;
-        let lo = pos.floor() as usize;
-        (lo, pos - lo as f64)
-    };
-    let min = |s: &[f64]| s.iter().copied().fold(f64::INFINITY, f64::min);
-    let lerp = |a: f64, frac: f64, next: Option<f64>| match next {
-        Some(b) if frac != 0.0 => a + frac * (b - a),
-        _ => a,
-    };
-    let ((l05, f05), (l50, f50), (l95, f95)) = (at(0.05), at(0.5), at(0.95));
-    let (below, &mut median, above) = v.select_nth_unstable_by(l50, f64::total_cmp);
-    // The order statistic after the median.
-    let after_median = (!above.is_empty()).then(|| min(above));
-    let p50 = lerp(median, f50, after_median);
-    let p05 = if l05 == l50 {
-        lerp(median, f05, after_median)
-    } else {
-        let (_, &mut a, rest) = below.select_nth_unstable_by(l05, f64::total_cmp);
-        let next = if rest.is_empty() { median } else { min(rest) };
-        lerp(a, f05, Some(next))
-    };
-    let p95 = if l95 == l50 {
-        lerp(median, f95, after_median)
-    } else {
-        let (_, &mut a, rest) = above.select_nth_unstable_by(l95 - l50 - 1, f64::total_cmp);
-        lerp(a, f95, (!rest.is_empty()).then(|| min(rest)))
-    };
-    (p05, p50, p95)
+/// # Algorithm
+/// The six order statistics the three percentiles interpolate are found by counting:
+/// one pass puts every value in one of 1024 buckets by the monotone map
+/// $b(v) = \min(\lfloor (v - v_{\min}) \cdot 1024 / (v_{\max} - v_{\min}) \rfloor, 1023)$
+/// (rounded subtraction and multiplication by a positive number never reverse an order,
+/// so every value of a bucket is at most every value of the next), the running counts
+/// name the buckets holding the wanted ranks, a second pass gathers the values of just
+/// those buckets, and a sort of the gathered values (by `total_cmp`, as a full sort would
+/// order them) reads the ranks off. The same order statistics as a full sort, so the same
+/// bits, at about two passes over the data where a selection reorders it several times.
+/// A full sort serves short samples, samples whose spread is not finite or zero, and
+/// samples so concentrated that the wanted buckets hold more than a quarter of them.
+#[derive(Debug, Default)]
+struct Percentiles {
+    counts: Vec<u32>,
+    gathered: Vec<f64>,
+}
+
+impl Percentiles {
+    /// The percentiles of `v` (non-empty, no NaN), which may be reordered.
+    fn of(&mut self, v: &mut [f64]) -> (f64, f64, f64) {
+        let len = v.len();
+        let last = (len - 1) as f64;
+        let at = |q: f64| {
+            let pos = q * last;
+            let lo = pos.floor() as usize;
+            (lo, pos - lo as f64)
+        };
+        let wanted = [at(0.05), at(0.5), at(0.95)];
+        let mut ranks = [0usize; 6];
+        for (i, &(lo, _)) in wanted.iter().enumerate() {
+            ranks[2 * i] = lo;
+            ranks[2 * i + 1] = (lo + 1).min(len - 1);
+        }
+        let mut stats = [0.0; 6];
+        if !self.by_buckets(v, &ranks, &mut stats) {
+            v.sort_unstable_by(f64::total_cmp);
+            for (s, &r) in stats.iter_mut().zip(&ranks) {
+                *s = v[r];
+            }
+        }
+        let pct = |i: usize| {
+            let ((lo, frac), a, b) = (wanted[i], stats[2 * i], stats[2 * i + 1]);
+            if frac != 0.0 && lo + 1 < len {
+                a + frac * (b - a)
+            } else {
+                a
+            }
+        };
+        (pct(0), pct(1), pct(2))
+    }
+
+    /// The order statistics of `v` at `ranks` (ascending) into `stats` by counting;
+    /// false (nothing written) where the full sort is the better or the only way.
+    fn by_buckets(&mut self, v: &[f64], ranks: &[usize; 6], stats: &mut [f64; 6]) -> bool {
+        let len = v.len();
+        if len < 4 * BUCKETS / 16 {
+            return false;
+        }
+        let (mut lo, mut hi) = (v[0], v[0]);
+        for &x in v {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        let spread = hi - lo;
+        if !(spread.is_finite() && spread > 0.0) {
+            return false;
+        }
+        let scale = BUCKETS as f64 / spread;
+        let bucket = |x: f64| (((x - lo) * scale) as usize).min(BUCKETS - 1);
+        self.counts.clear();
+        self.counts.resize(BUCKETS, 0);
+        for &x in v {
+            self.counts[bucket(x)] += 1;
+        }
+        // The bucket of each rank and the number of values in the buckets before it.
+        let mut where_ = [(0usize, 0usize); 6];
+        let (mut b, mut before) = (0usize, 0usize);
+        for (w, &r) in where_.iter_mut().zip(ranks) {
+            while before + self.counts[b] as usize <= r {
+                before += self.counts[b] as usize;
+                b += 1;
+            }
+            *w = (b, before);
+        }
+        // The wanted buckets, and the first position of each among the gathered values.
+        let mut total = 0usize;
+        let mut first = [0usize; 6];
+        for i in 0..6 {
+            let (b, _) = where_[i];
+            if i > 0 && where_[i - 1].0 == b {
+                first[i] = first[i - 1];
+            } else {
+                first[i] = total;
+                total += self.counts[b] as usize;
+            }
+        }
+        if 4 * total > len {
+            return false;
+        }
+        let wanted = |b: usize| where_.iter().any(|&(w, _)| w == b);
+        self.gathered.clear();
+        for &x in v {
+            if wanted(bucket(x)) {
+                self.gathered.push(x);
+            }
+        }
+        // Buckets in increasing order: the sorted gathered values list the wanted
+        // buckets one after the other.
+        self.gathered.sort_unstable_by(f64::total_cmp);
+        for i in 0..6 {
+            let (_, before) = where_[i];
+            stats[i] = self.gathered[first[i] + ranks[i] - before];
+        }
+        true
+    }
 }
 
 fn distribution(mut v: Vec<f64>) -> Distribution {
@@ -226,7 +312,8 @@ fn distribution(mut v: Vec<f64>) -> Distribution {
     } else {
         0.0
     };
-    v.sort_by(f64::total_cmp);
+    // A total order: the unstable sort gives the same sequence as a stable one.
+    v.sort_unstable_by(f64::total_cmp);
     let pct = |q: f64| {
         let pos = q * (count - 1) as f64;
         let lo = pos.floor() as usize;
@@ -357,8 +444,7 @@ impl Simulation {
                             data[(ci * steps + k) * count + r] = src[k * d + i];
                         }
                     }
-                    let m = self.metrics(&traj);
-                    self.metric_values(&m, &mut values);
+                    self.metric_values_of(&traj, &mut values);
                 }
                 let done = finished.fetch_add(count, std::sync::atomic::Ordering::Relaxed) + count;
                 progress(done, runs);
@@ -369,6 +455,7 @@ impl Simulation {
         let envelope_of = |ci: usize| {
             let percentiles = ci + 2 < ncols;
             let mut buf = Vec::with_capacity(runs);
+            let mut order = Percentiles::default();
             let mut out = (
                 vec![0.0; steps],
                 vec![0.0; steps],
@@ -397,7 +484,7 @@ impl Simulation {
                     out.2[k] = f64::NAN;
                     out.3[k] = f64::NAN;
                 } else {
-                    (out.1[k], out.2[k], out.3[k]) = percentiles_5_50_95(&mut buf);
+                    (out.1[k], out.2[k], out.3[k]) = order.of(&mut buf);
                 }
             }
             out
@@ -450,7 +537,7 @@ impl Simulation {
 
 #[cfg(test)]
 mod tests {
-    use super::percentiles_5_50_95;
+    use super::Percentiles;
 
     /// NumPy's linear percentile from a fully sorted copy: the reference.
     fn sorted_percentile(v: &[f64], q: f64) -> f64 {
@@ -468,23 +555,71 @@ mod tests {
 
     #[test]
     fn percentiles_match_a_full_sort_bit_for_bit() {
-        // Seeded LCG values with many ties (rounded to a coarse grid), every length from
-        // 1 to 300 and the Monte Carlo's 10 000.
+        // Seeded LCG values: on a coarse grid (many ties), continuous, with signed zeros,
+        // concentrated with far outliers (the sort fallback), with infinities, every
+        // length from 1 to 300 and the Monte Carlo's 10 000.
         let mut state = 12345u64;
         let mut next = || {
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            ((state >> 40) % 50) as f64 * 0.25 - 3.0
+            state >> 11
         };
-        for len in (1..=300).chain([10_000]) {
-            let v: Vec<f64> = (0..len).map(|_| next()).collect();
-            let mut w = v.clone();
-            let (p05, p50, p95) = percentiles_5_50_95(&mut w);
-            for (q, got) in [(0.05, p05), (0.5, p50), (0.95, p95)] {
-                let want = sorted_percentile(&v, q);
-                assert_eq!(got.to_bits(), want.to_bits(), "len {len}, q {q}");
+        let mut percentiles = Percentiles::default();
+        type Gen = fn(u64, usize) -> f64;
+        let kinds: [(&str, Gen); 5] = [
+            ("grid", |r, _| (r % 50) as f64 * 0.25 - 3.0),
+            ("continuous", |r, _| {
+                r as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            }),
+            ("zeros", |r, _| match r % 3 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => (r % 7) as f64 - 3.0,
+            }),
+            ("outliers", |r, i| {
+                if i % 1000 == 0 {
+                    1e300
+                } else {
+                    1.0 + (r % 1000) as f64 * 1e-12
+                }
+            }),
+            ("infinite", |r, i| {
+                if i == 3 {
+                    f64::INFINITY
+                } else {
+                    (r % 1000) as f64
+                }
+            }),
+        ];
+        for (kind, gen_value) in kinds {
+            for len in (1..=300).chain([1000, 10_000]) {
+                let v: Vec<f64> = (0..len).map(|i| gen_value(next(), i)).collect();
+                let mut w = v.clone();
+                let (p05, p50, p95) = percentiles.of(&mut w);
+                for (q, got) in [(0.05, p05), (0.5, p50), (0.95, p95)] {
+                    let want = sorted_percentile(&v, q);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{kind}: len {len}, q {q}");
+                }
             }
         }
+    }
+
+    /// The counting path is the one taken for a Monte Carlo-sized sample of spread
+    /// values, and declines the concentrated and infinite ones.
+    #[test]
+    fn percentiles_count_where_they_can() {
+        let mut p = Percentiles::default();
+        let mut stats = [0.0; 6];
+        let ranks = [499, 500, 4999, 5000, 9499, 9500];
+        let spread: Vec<f64> = (0..10_000).map(|i| ((i * 7919) % 10_000) as f64).collect();
+        assert!(p.by_buckets(&spread, &ranks, &mut stats));
+        assert_eq!(stats, [499.0, 500.0, 4999.0, 5000.0, 9499.0, 9500.0]);
+        let mut concentrated = vec![1.0; 10_000];
+        concentrated[0] = 1e300;
+        assert!(!p.by_buckets(&concentrated, &ranks, &mut stats));
+        let mut infinite = spread.clone();
+        infinite[5] = f64::NEG_INFINITY;
+        assert!(!p.by_buckets(&infinite, &ranks, &mut stats));
     }
 }

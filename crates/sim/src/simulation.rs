@@ -140,6 +140,7 @@ pub struct Simulation {
     pub(crate) reference: Vec<f64>,
     pub(crate) x_ref: Vec<f64>,
     pub(crate) u_ref: Vec<f64>,
+    /// The weights $Q_1$ (`n x n`) and $Q_2$ (`m x m`) of the realised cost, column-major.
     pub(crate) cost_weights: Option<(Vec<f64>, Vec<f64>)>,
     pub(crate) est_chol: Option<Vec<f64>>,
     pub(crate) innov_chol: Option<Vec<f64>>,
@@ -261,7 +262,7 @@ const NOISE_BLOCK: usize = 32;
 
 /// The orders `(n, p, m)` of the loop: compile-time constants ([`Fixed`]) or runtime
 /// values ([`Dynamic`]), so that one loop body serves both.
-trait Dims: Copy {
+pub(crate) trait Dims: Copy {
     fn n(self) -> usize;
     fn p(self) -> usize;
     fn m(self) -> usize;
@@ -269,7 +270,7 @@ trait Dims: Copy {
 
 /// Orders known at compile time.
 #[derive(Clone, Copy)]
-struct Fixed<const N: usize, const P: usize, const M: usize>;
+pub(crate) struct Fixed<const N: usize, const P: usize, const M: usize>;
 
 impl<const N: usize, const P: usize, const M: usize> Dims for Fixed<N, P, M> {
     #[inline(always)]
@@ -288,10 +289,10 @@ impl<const N: usize, const P: usize, const M: usize> Dims for Fixed<N, P, M> {
 
 /// Orders known at run time.
 #[derive(Clone, Copy)]
-struct Dynamic {
-    n: usize,
-    p: usize,
-    m: usize,
+pub(crate) struct Dynamic {
+    pub(crate) n: usize,
+    pub(crate) p: usize,
+    pub(crate) m: usize,
 }
 
 impl Dims for Dynamic {
@@ -308,6 +309,38 @@ impl Dims for Dynamic {
         self.m
     }
 }
+
+/// Evaluates `$e` with `$d` bound to the orders `(n, p, m)`: [`Fixed`] for the paper's
+/// (4, 2, 1) and the other small plants (2, 1, 1), (3, 1, 1), (4, 1, 1), so that code
+/// generic over [`Dims`] is compiled with unrolled products and folded slice checks,
+/// [`Dynamic`] otherwise (the same operations).
+macro_rules! with_dims {
+    (($n:expr, $p:expr, $m:expr), $d:ident => $e:expr) => {
+        match ($n, $p, $m) {
+            (4, 2, 1) => {
+                let $d = $crate::simulation::Fixed::<4, 2, 1>;
+                $e
+            }
+            (2, 1, 1) => {
+                let $d = $crate::simulation::Fixed::<2, 1, 1>;
+                $e
+            }
+            (3, 1, 1) => {
+                let $d = $crate::simulation::Fixed::<3, 1, 1>;
+                $e
+            }
+            (4, 1, 1) => {
+                let $d = $crate::simulation::Fixed::<4, 1, 1>;
+                $e
+            }
+            (n, p, m) => {
+                let $d = $crate::simulation::Dynamic { n, p, m };
+                $e
+            }
+        }
+    };
+}
+pub(crate) use with_dims;
 
 /// Solves $L z = v$ in place for a lower-triangular $L$ (column-major) whose diagonal
 /// holds the reciprocals $1 / l_{jj}$, and returns $\|z\|^2$.
@@ -482,13 +515,7 @@ impl Simulation {
         // One dispatch a run on the orders: the loop below compiled for the paper's
         // (4, 2, 1) and other small plants unrolls its products and folds its slice
         // checks; the same code with runtime orders runs the others (same operations).
-        match (n, p, m) {
-            (4, 2, 1) => self.run_loop(Fixed::<4, 2, 1>, &mut rng, ws, traj),
-            (2, 1, 1) => self.run_loop(Fixed::<2, 1, 1>, &mut rng, ws, traj),
-            (3, 1, 1) => self.run_loop(Fixed::<3, 1, 1>, &mut rng, ws, traj),
-            (4, 1, 1) => self.run_loop(Fixed::<4, 1, 1>, &mut rng, ws, traj),
-            _ => self.run_loop(Dynamic { n, p, m }, &mut rng, ws, traj),
-        }
+        with_dims!((n, p, m), d => self.run_loop(d, &mut rng, ws, traj))
     }
 
     /// The loop of [`run_into`](Self::run_into) for the orders `d`.

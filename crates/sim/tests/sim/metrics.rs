@@ -200,16 +200,23 @@ fn servo_metrics_match_their_definitions_on_noisy_runs() {
         );
         let effort: f64 = u.iter().map(|v| v * v).sum();
         assert_eq!(m.total_control_effort.to_bits(), effort.to_bits());
+        // Per sample e'Q1 e + w'Q2 w, each as sum_j e_j (sum_i q_ij e_i), then summed over
+        // the samples.
         let mut cost = 0.0;
         for k in 0..s {
             let e = |i: usize| t.x_at(k)[i] - t.x_ref_at(k)[i];
+            let mut q = 0.0;
             for j in 0..n {
+                let mut col = 0.0;
                 for i in 0..n {
-                    cost += e(i) * if i == j { 1.0 } else { 0.0 } * e(j);
+                    col += if i == j { 1.0 } else { 0.0 } * e(i);
                 }
+                q += e(j) * col;
             }
             let w = t.u_at(k)[0] - t.u_ref_at(k)[0];
-            cost += w * 0.2 * w;
+            let mut col = 0.0;
+            col += 0.2 * w;
+            cost += q + (0.0 + w * col);
         }
         assert_eq!(
             m.cost.to_bits(),
@@ -217,5 +224,47 @@ fn servo_metrics_match_their_definitions_on_noisy_runs() {
             "seed {seed}: {} vs {cost}",
             m.cost
         );
+    }
+}
+
+/// What each Monte Carlo run computes, `metric_values_of` on the trajectory, is
+/// `metric_values` of the full `metrics`, bit for bit: noisy servo runs (settled and, with
+/// a 1e-6 band, never settled), a run whose input is all zero (the first peak kept), the
+/// observer experiment (no servo metrics), and a diverging run with non-finite samples.
+#[test]
+fn metric_values_of_a_trajectory_equal_those_of_its_metrics() {
+    let servo = Scenario::builtin("paper-servo").unwrap();
+    let mut tight = servo.clone();
+    tight.metrics.settling_band = 1e-6;
+    let mut diverging = servo.clone();
+    diverging.horizon = 400;
+    diverging.initial_state = vec![1e306, 0.0, -1e306, 0.0];
+    let cases = [
+        servo.clone().build().unwrap(),
+        tight.build().unwrap(),
+        servo.noise_free().build().unwrap(),
+        Scenario::builtin("paper-observer")
+            .unwrap()
+            .build()
+            .unwrap(),
+        diverging.build().unwrap(),
+    ];
+    for (c, sim) in cases.iter().enumerate() {
+        let names = sim.metric_names();
+        for seed in [1, 7, 12345] {
+            let t = sim.run(seed);
+            let (mut want, mut got) = (Vec::new(), Vec::new());
+            sim.metric_values(&sim.metrics(&t), &mut want);
+            sim.metric_values_of(&t, &mut got);
+            assert_eq!(want.len(), names.len());
+            assert_eq!(got.len(), names.len());
+            for ((w, g), name) in want.iter().zip(&got).zip(&names) {
+                assert_eq!(
+                    w.to_bits(),
+                    g.to_bits(),
+                    "case {c} seed {seed} {name}: {w} vs {g}"
+                );
+            }
+        }
     }
 }

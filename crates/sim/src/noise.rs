@@ -146,6 +146,17 @@ impl GaussianNoise {
         MatRef::from_column_major_slice(&self.factor, self.dim, self.rank)
     }
 
+    /// For a diagonal covariance of full rank, the diagonal of $L$ (length
+    /// [`dim`](Self::dim)): then [`add_transformed`](Self::add_transformed) adds
+    /// `l[i] * z[i]` to `out[i]`, and a caller that knows the dimension can do the same
+    /// with its loop unrolled.
+    pub fn full_diagonal(&self) -> Option<&[f64]> {
+        match &self.diagonal {
+            Some((_, values)) if self.rank == self.dim => Some(values),
+            _ => None,
+        }
+    }
+
     /// Adds one sample $L z$ to `out` (length [`dim`](Self::dim)), drawing
     /// [`rank`](Self::rank) standard normals from `rng`. Allocation-free.
     ///

@@ -75,6 +75,14 @@ impl Observer for AnyObserver {
     }
 }
 
+impl AnyObserver {
+    /// [`Observer::estimate`] and [`Observer::innovation`] in one dispatch.
+    #[inline]
+    fn estimate_and_innovation(&self) -> (&[f64], &[f64]) {
+        dispatch!(self, o => (o.estimate(), o.innovation()))
+    }
+}
+
 /// The control law's fixed data.
 #[derive(Clone, Debug)]
 pub(crate) enum Law {
@@ -517,7 +525,6 @@ impl Simulation {
         // checks; the same code with runtime orders runs the others (same operations).
         with_dims!((n, p, m), d => self.run_loop(d, &mut rng, ws, traj))
     }
-
     /// The loop of [`run_into`](Self::run_into) for the orders `d`.
     #[inline(always)]
     fn run_loop<D: Dims>(
@@ -537,8 +544,23 @@ impl Simulation {
             &self.c[..p * n],
             &self.d[..p * m],
         );
+        // Diagonal covariances of full rank (the paper's): their products unrolled.
+        let w_diagonal = self.measurement.full_diagonal().map(|l| &l[..p]);
+        let v_diagonal = self.process.full_diagonal().map(|l| &l[..n]);
+        let predictive = self.kind == ObserverKind::Predictive;
+        // The recorded rows of each sample, in sample order.
+        let rows = traj
+            .x_bar
+            .chunks_exact_mut(n)
+            .zip(traj.x_hat.chunks_exact_mut(n))
+            .zip(traj.innovation.chunks_exact_mut(p))
+            .zip(traj.x.chunks_exact_mut(n))
+            .zip(traj.y.chunks_exact_mut(p))
+            .zip(traj.u.chunks_exact_mut(m))
+            .zip(traj.nees.iter_mut().zip(traj.nis.iter_mut()));
         let mut zs: &[f64] = &[];
-        for k in 0..self.horizon {
+        for (k, ((((((xbar, xhat), innov), x_rec), y_rec), u_rec), (nees, nis))) in rows.enumerate()
+        {
             // The normals of the next block of samples, in the order the samples use
             // them: w(k) then v(k), sample after sample.
             if zs.len() < per_step {
@@ -566,7 +588,15 @@ impl Simulation {
             }
             let w = &mut ws.w[..p];
             w.fill(0.0);
-            self.measurement.add_transformed(zw, w);
+            match w_diagonal {
+                Some(l) => {
+                    let zw = &zw[..p];
+                    for i in 0..p {
+                        w[i] += l[i] * zw[i];
+                    }
+                }
+                None => self.measurement.add_transformed(zw, w),
+            }
             let y_obs = &mut ws.y_obs[..p];
             for i in 0..p {
                 let mut du = 0.0;
@@ -579,7 +609,6 @@ impl Simulation {
                 y[i] += du + w[i];
             }
             // 2. Observer and control law.
-            let xbar = &mut traj.x_bar[k * n..(k + 1) * n];
             xbar.copy_from_slice(&ws.state.observer().prediction()[..n]);
             match &mut ws.state {
                 LoopState::Servo(lqg) => {
@@ -595,23 +624,23 @@ impl Simulation {
                 }
             }
             let obs = ws.state.observer();
-            let xhat = &mut traj.x_hat[k * n..(k + 1) * n];
-            if self.kind == ObserverKind::Predictive {
+            let (estimate, innovation) = obs.estimate_and_innovation();
+            if predictive {
                 xhat.copy_from_slice(xbar);
             } else {
-                xhat.copy_from_slice(&obs.estimate()[..n]);
+                xhat.copy_from_slice(&estimate[..n]);
             }
-            let innovation = &obs.innovation()[..p];
-            traj.innovation[k * p..(k + 1) * p].copy_from_slice(innovation);
-            traj.x[k * n..(k + 1) * n].copy_from_slice(x);
-            traj.y[k * p..(k + 1) * p].copy_from_slice(y);
-            traj.u[k * m..(k + 1) * m].copy_from_slice(u);
+            let innovation = &innovation[..p];
+            innov.copy_from_slice(innovation);
+            x_rec.copy_from_slice(x);
+            y_rec.copy_from_slice(y);
+            u_rec.copy_from_slice(u);
             // NEES and NIS against the observer's own covariances.
             let e = &mut ws.e[..n.max(p)];
             for i in 0..n {
                 e[i] = x[i] - xhat[i];
             }
-            let (nees, nis) = match obs {
+            (*nees, *nis) = match obs {
                 AnyObserver::Kalman(kf) => {
                     let nees = if cholesky_into(&mut ws.chol, kf.covariance_a_posteriori()) {
                         invert_diagonal(&mut ws.chol, n);
@@ -636,8 +665,6 @@ impl Simulation {
                     (nees, nis)
                 }
             };
-            traj.nees[k] = nees;
-            traj.nis[k] = nis;
             // 3. x(k+1) = F x + G u + v.
             let x_next = &mut ws.x_next[..n];
             for i in 0..n {
@@ -650,7 +677,15 @@ impl Simulation {
                 }
                 x_next[i] = s;
             }
-            self.process.add_transformed(zv, x_next);
+            match v_diagonal {
+                Some(l) => {
+                    let zv = &zv[..n];
+                    for i in 0..n {
+                        x_next[i] += l[i] * zv[i];
+                    }
+                }
+                None => self.process.add_transformed(zv, x_next),
+            }
             std::mem::swap(&mut ws.x, &mut ws.x_next);
         }
     }

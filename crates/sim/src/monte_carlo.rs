@@ -206,13 +206,7 @@ impl Percentiles {
             ranks[2 * i] = lo;
             ranks[2 * i + 1] = (lo + 1).min(len - 1);
         }
-        let mut stats = [0.0; 6];
-        if !self.by_buckets(v, &ranks, &mut stats) {
-            v.sort_unstable_by(f64::total_cmp);
-            for (s, &r) in stats.iter_mut().zip(&ranks) {
-                *s = v[r];
-            }
-        }
+        let stats = self.order_statistics(v, &ranks);
         let pct = |i: usize| {
             let ((lo, frac), a, b) = (wanted[i], stats[2 * i], stats[2 * i + 1]);
             if frac != 0.0 && lo + 1 < len {
@@ -222,6 +216,20 @@ impl Percentiles {
             }
         };
         (pct(0), pct(1), pct(2))
+    }
+
+    /// The order statistics of `v` (no NaN, may be reordered) at `ranks` (ascending,
+    /// each below the length): the values at those positions of `v` sorted by
+    /// `total_cmp`.
+    fn order_statistics(&mut self, v: &mut [f64], ranks: &[usize; 6]) -> [f64; 6] {
+        let mut stats = [0.0; 6];
+        if !self.by_buckets(v, ranks, &mut stats) {
+            v.sort_unstable_by(f64::total_cmp);
+            for (s, &r) in stats.iter_mut().zip(ranks) {
+                *s = v[r];
+            }
+        }
+        stats
     }
 
     /// The order statistics of `v` at `ranks` (ascending) into `stats` by counting;
@@ -290,7 +298,7 @@ impl Percentiles {
     }
 }
 
-fn distribution(mut v: Vec<f64>) -> Distribution {
+fn distribution(mut v: Vec<f64>, order: &mut Percentiles) -> Distribution {
     v.retain(|x| !x.is_nan());
     let count = v.len();
     if count == 0 {
@@ -312,23 +320,34 @@ fn distribution(mut v: Vec<f64>) -> Distribution {
     } else {
         0.0
     };
-    // A total order: the unstable sort gives the same sequence as a stable one.
-    v.sort_unstable_by(f64::total_cmp);
-    let pct = |q: f64| {
+    // Minimum, maximum and the order statistics the percentiles interpolate: the
+    // values a sort by `total_cmp` would put at those positions.
+    let min = v.iter().copied().min_by(f64::total_cmp).unwrap_or(f64::NAN);
+    let max = v.iter().copied().max_by(f64::total_cmp).unwrap_or(f64::NAN);
+    let at = |q: f64| {
         let pos = q * (count - 1) as f64;
         let lo = pos.floor() as usize;
-        let hi = (lo + 1).min(count - 1);
-        v[lo] + (pos - lo as f64) * (v[hi] - v[lo])
+        (lo, (lo + 1).min(count - 1), pos - lo as f64)
+    };
+    let wanted = [at(0.05), at(0.5), at(0.95)];
+    let mut ranks = [0; 6];
+    for (i, &(lo, hi, _)) in wanted.iter().enumerate() {
+        (ranks[2 * i], ranks[2 * i + 1]) = (lo, hi);
+    }
+    let stats = order.order_statistics(&mut v, &ranks);
+    let pct = |i: usize| {
+        let (a, b) = (stats[2 * i], stats[2 * i + 1]);
+        a + wanted[i].2 * (b - a)
     };
     Distribution {
         count,
         mean,
         std: var.sqrt(),
-        min: v[0],
-        p05: pct(0.05),
-        p50: pct(0.5),
-        p95: pct(0.95),
-        max: v[count - 1],
+        min,
+        p05: pct(0),
+        p50: pct(1),
+        p95: pct(2),
+        max,
     }
 }
 
@@ -507,6 +526,7 @@ impl Simulation {
             .collect();
         let names = self.metric_names();
         let nm = names.len();
+        let mut order = Percentiles::default();
         let metrics = names
             .into_iter()
             .enumerate()
@@ -515,7 +535,7 @@ impl Simulation {
                     .iter()
                     .flat_map(|(_, vals)| vals.chunks_exact(nm).map(move |row| row[j]))
                     .collect();
-                (name, distribution(v))
+                (name, distribution(v, &mut order))
             })
             .collect();
         let burn = self.metrics.burn_in;
@@ -537,7 +557,7 @@ impl Simulation {
 
 #[cfg(test)]
 mod tests {
-    use super::Percentiles;
+    use super::{Percentiles, distribution};
 
     /// NumPy's linear percentile from a fully sorted copy: the reference.
     fn sorted_percentile(v: &[f64], q: f64) -> f64 {
@@ -621,5 +641,50 @@ mod tests {
         let mut infinite = spread.clone();
         infinite[5] = f64::NEG_INFINITY;
         assert!(!p.by_buckets(&infinite, &ranks, &mut stats));
+    }
+
+    /// A metric's distribution against its definition from a full sort: min, max and
+    /// `v[lo] + frac (v[lo + 1] - v[lo])`, bit for bit, NaN left out, on spread values,
+    /// integers with ties (settling samples) and short samples.
+    #[test]
+    fn distributions_match_a_full_sort_bit_for_bit() {
+        let mut state = 99u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            state >> 11
+        };
+        let mut order = Percentiles::default();
+        for len in [1, 2, 3, 17, 255, 256, 1000, 10_000] {
+            for kind in 0..2 {
+                let mut v: Vec<f64> = (0..len)
+                    .map(|_| match kind {
+                        0 => next() as f64 / (1u64 << 53) as f64 - 0.5,
+                        _ => (next() % 13) as f64,
+                    })
+                    .collect();
+                v.push(f64::NAN);
+                let got = distribution(v.clone(), &mut order);
+                let mut s: Vec<f64> = v.into_iter().filter(|x| !x.is_nan()).collect();
+                s.sort_by(f64::total_cmp);
+                let c = s.len();
+                let pct = |q: f64| {
+                    let pos = q * (c - 1) as f64;
+                    let lo = pos.floor() as usize;
+                    s[lo] + (pos - lo as f64) * (s[(lo + 1).min(c - 1)] - s[lo])
+                };
+                assert_eq!(got.count, c);
+                for (name, g, w) in [
+                    ("min", got.min, s[0]),
+                    ("p05", got.p05, pct(0.05)),
+                    ("p50", got.p50, pct(0.5)),
+                    ("p95", got.p95, pct(0.95)),
+                    ("max", got.max, s[c - 1]),
+                ] {
+                    assert_eq!(g.to_bits(), w.to_bits(), "len {len} kind {kind} {name}");
+                }
+            }
+        }
     }
 }

@@ -3,6 +3,7 @@
 
 use std::fmt::Write;
 
+use super::problems::{MC_RUNS, SIM_NORMALS_PER_STEP};
 use super::results::{GOALS, MC_ID, Results, SIM_STEPS, Verdict};
 use super::stats::power_fit;
 
@@ -144,6 +145,48 @@ fn peer_cell(r: &Results, id: &str, peer: &str) -> String {
     }
 }
 
+/// The time the normals of a closed-loop benchmark take alone at the measured rate of
+/// rand_distr's ziggurat (`noise/standard_normal_ziggurat_x1000`, a tight loop of
+/// 1000 draws), against the goal `limit` (seconds).
+fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
+    let Some(zig) = r.ours.get("noise/standard_normal_ziggurat_x1000") else {
+        return;
+    };
+    let per_draw = zig.median_s / 1000.0;
+    let steps = if id == MC_ID {
+        (MC_RUNS * SIM_STEPS) as f64
+    } else {
+        SIM_STEPS as f64
+    };
+    let threads = r.threads(id) as f64;
+    let draws = steps * SIM_NORMALS_PER_STEP as f64;
+    let floor = draws * per_draw / threads;
+    let verdict = if floor >= limit {
+        format!(
+            "{} of the goal: the goal is below what the normals alone take",
+            pct(floor / limit)
+        )
+    } else {
+        format!(
+            "{} of the goal, leaving {} for everything else",
+            pct(floor / limit),
+            fmt_time(limit - floor)
+        )
+    };
+    let _ = writeln!(
+        out,
+        "  - Normal sampling: {} draws a call ({SIM_NORMALS_PER_STEP} a step) at {:.2} ns a draw{} take {} alone, {verdict}.",
+        fmt_count(draws),
+        per_draw * 1e9,
+        if threads > 1.0 {
+            format!(" on {threads} threads")
+        } else {
+            String::new()
+        },
+        fmt_time(floor),
+    );
+}
+
 fn limits(out: &mut String, r: &Results, v: &Verdict) {
     let id = v.goal.id;
     let (Some(m), Some(l)) = (v.median_s, v.limit_s) else {
@@ -227,6 +270,9 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
                 .collect();
             let _ = writeln!(out, "; inclusive: {}.", top.join(", "));
         }
+    }
+    if id == MC_ID || id == "sim/paper_servo_100" {
+        sampling_floor(out, r, id, l);
     }
     if let Some((_, why)) = super::profile::NOT_PROFILED.iter().find(|(i, _)| *i == id)
         && !r.profiles.is_empty()
@@ -724,6 +770,11 @@ mod tests {
         // Limits of dare/paper (not met: 12 us against 2 us).
         assert!(p.contains("- **`dare/paper`** (12.0 µs, goal 2.00 µs): needs 6.0× less time."));
         assert!(p.contains("Allocations: 40 a call (6000 bytes)."));
+        // The Monte Carlo's normals alone: 6 M draws at 3.6 ns on 2 threads.
+        assert!(
+            p.contains("Normal sampling: 6.00 M draws a call (6 a step) at 3.60 ns a draw on 2 threads take 10.8 ms alone, 72 % of the goal, leaving 4.20 ms for everything else."),
+            "{p}"
+        );
         assert!(p.contains("`lqg_linalg::dare::doubling` 55 %"));
         assert!(p.contains("Solver: 8 doubling steps and 1 Newton step(s)"));
         // Met goals have no limits entry.

@@ -27,6 +27,10 @@ pub const SIM_HORIZON: usize = 100;
 /// Runs of `monte_carlo/paper_servo_10000x100`.
 pub const MC_RUNS: usize = 10_000;
 
+/// Standard normals a closed-loop step of the sim problem draws: the ranks of its
+/// process (4 x 4) and measurement (2 x 2) noise covariances.
+pub const SIM_NORMALS_PER_STEP: usize = 6;
+
 /// Writes every problem file into `dir` (created if needed) and returns the paths. A
 /// file whose content did not change is not rewritten.
 ///
@@ -272,7 +276,9 @@ mod tests {
         let s = Scenario::from_json(&pf::at(&p, "sim/scenario").to_string()).unwrap();
         assert_eq!(s.horizon, SIM_HORIZON);
         assert!(matches!(s.plant, PlantSpec::Discrete { .. }));
-        s.build().unwrap();
+        let sim = s.build().unwrap();
         assert_eq!(pf::number(&p, "monte_carlo/runs") as usize, MC_RUNS);
+        let (v, w) = sim.noise();
+        assert_eq!(v.rank() + w.rank(), SIM_NORMALS_PER_STEP);
     }
 }

@@ -313,6 +313,7 @@ pub(crate) mod tests {
             ("dlqr/paper", 19e-6),
             ("sim/paper_servo_100", 3.9e-6),
             (MC_ID, 155e-3),
+            ("noise/standard_normal_ziggurat_x1000", 3.6e-6),
         ] {
             ours.insert(id.to_string(), est(id, s));
         }

@@ -62,6 +62,26 @@ fn step_fixed<O: Observer, const R: usize, const M: usize>(s: &mut Lqg<O>, y: &[
     s.observer.step_feedback(y, &u0, &s.gain, &mut s.u);
 }
 
+/// Checks that the vector argument `name` has length `expected` and finite entries.
+fn check_vector(name: &'static str, v: &[f64], expected: usize) -> Result<(), ControlError> {
+    if v.len() != expected {
+        return Err(ControlError::Length {
+            name,
+            expected,
+            found: v.len(),
+        });
+    }
+    match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        Some((row, &value)) => Err(ControlError::NonFinite {
+            name,
+            row,
+            col: 0,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// [`Lqg::step`] for any orders.
 fn step_general<O: Observer>(s: &mut Lqg<O>, y: &[f64], r: &[f64]) {
     let p = s.servo.references();
@@ -177,11 +197,26 @@ impl<O: Observer> Lqg<O> {
     ///
     /// # Panics
     /// When `y` does not have the observer's output count or `r` the servo map's
-    /// reference count (in a control loop a wrong length is a programming error).
+    /// reference count (in a control loop a wrong length is a programming error);
+    /// [`try_step`](Self::try_step) returns an error instead.
     pub fn step(&mut self, y: &[f64], r: &[f64]) -> &[f64] {
         let kernel = self.kernel;
         kernel(self, y, r);
         &self.u
+    }
+
+    /// [`step`](Self::step) for a measurement and a reference from outside the program (a
+    /// sensor, a file, a network): both are checked first, and a rejected call leaves
+    /// the controller as it was. Does not allocate.
+    ///
+    /// # Errors
+    /// [`ControlError::Length`] when `y` does not have the observer's output count or `r`
+    /// the servo map's reference count; [`ControlError::NonFinite`] for a NaN or
+    /// infinite entry of either (a NaN measurement would stay in the estimate for good).
+    pub fn try_step(&mut self, y: &[f64], r: &[f64]) -> Result<&[f64], ControlError> {
+        check_vector("y", y, self.observer.outputs())?;
+        check_vector("r", r, self.servo.references())?;
+        Ok(self.step(y, r))
     }
 
     /// Stores the reference `r` for [`step_fixed`](Self::step_fixed) (precomputing
@@ -191,21 +226,7 @@ impl<O: Observer> Lqg<O> {
     /// [`ControlError::Length`], [`ControlError::NonFinite`] for `r`.
     pub fn set_reference(&mut self, r: &[f64]) -> Result<(), ControlError> {
         let p = self.servo.references();
-        if r.len() != p {
-            return Err(ControlError::Length {
-                name: "r",
-                expected: p,
-                found: r.len(),
-            });
-        }
-        if let Some((row, &value)) = r.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(ControlError::NonFinite {
-                name: "r",
-                row,
-                col: 0,
-                value,
-            });
-        }
+        check_vector("r", r, p)?;
         for (i, fi) in self.fixed.iter_mut().enumerate() {
             *fi = self.feedforward[i * p..(i + 1) * p]
                 .iter()

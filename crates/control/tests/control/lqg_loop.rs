@@ -103,6 +103,32 @@ fn fixed_reference_matches_step() {
     assert_eq!(obs.states(), 4);
 }
 
+/// `try_step` gives `step`'s input for good arguments, and rejects a wrong length or a
+/// non-finite entry of `y` or `r` by name, leaving the controller unchanged: the next
+/// good step equals that of a controller that never saw the bad call.
+#[test]
+fn try_step_checks_its_arguments() {
+    let (p, mut a, _) = paper_lqg(&[0.0; 4]);
+    let (_, mut b, _) = paper_lqg(&[0.0; 4]);
+    let y = output(&p.c, &[0.1, 0.0, 2.0, 0.0]);
+    let bad: [(&[f64], &[f64], &str); 5] = [
+        (&y[..1], &[100.0], "y: expected length 2, found 1"),
+        (&y, &[], "r: expected length 1, found 0"),
+        (&[f64::NAN, 0.0], &[100.0], "y"),
+        (&y, &[f64::INFINITY], "r"),
+        (&[0.0, 0.0, 0.0], &[100.0], "y"),
+    ];
+    for (yb, rb, what) in bad {
+        let e = a.try_step(yb, rb).unwrap_err().to_string();
+        assert!(e.starts_with(what), "{e}");
+    }
+    for _ in 0..3 {
+        let ua = a.try_step(&y, &[100.0]).unwrap()[0];
+        let ub = b.step(&y, &[100.0])[0];
+        assert_eq!(ua.to_bits(), ub.to_bits());
+    }
+}
+
 /// `step` and `step_fixed` do not allocate (counting allocator, this thread).
 #[test]
 fn step_does_not_allocate() {

@@ -573,18 +573,23 @@ mod tests {
         }
     }
 
+    /// Knuth's MMIX LCG from `seed`, the top 53 bits of each state.
+    fn lcg(seed: u64) -> impl FnMut() -> u64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            state >> 11
+        }
+    }
+
     #[test]
     fn percentiles_match_a_full_sort_bit_for_bit() {
         // Seeded LCG values: on a coarse grid (many ties), continuous, with signed zeros,
         // concentrated with far outliers (the sort fallback), with infinities, every
         // length from 1 to 300 and the Monte Carlo's 10 000.
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            state >> 11
-        };
+        let mut next = lcg(12345);
         let mut percentiles = Percentiles::default();
         type Gen = fn(u64, usize) -> f64;
         let kinds: [(&str, Gen); 5] = [
@@ -648,13 +653,7 @@ mod tests {
     /// integers with ties (settling samples) and short samples.
     #[test]
     fn distributions_match_a_full_sort_bit_for_bit() {
-        let mut state = 99u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            state >> 11
-        };
+        let mut next = lcg(99);
         let mut order = Percentiles::default();
         for len in [1, 2, 3, 17, 255, 256, 1000, 10_000] {
             for kind in 0..2 {

@@ -350,6 +350,23 @@ macro_rules! with_dims {
 }
 pub(crate) use with_dims;
 
+/// Adds the sample $L z$ of `noise` to `out`: with `diagonal` (its
+/// [`full_diagonal`](GaussianNoise::full_diagonal), of the length of `out`) as `l[i] z[i]`
+/// in a loop of the caller's fixed length, else through
+/// [`add_transformed`](GaussianNoise::add_transformed) (the same operations).
+#[inline(always)]
+fn add_noise(noise: &GaussianNoise, diagonal: Option<&[f64]>, z: &[f64], out: &mut [f64]) {
+    match diagonal {
+        Some(l) => {
+            let z = &z[..out.len()];
+            for i in 0..out.len() {
+                out[i] += l[i] * z[i];
+            }
+        }
+        None => noise.add_transformed(z, out),
+    }
+}
+
 /// Solves $L z = v$ in place for a lower-triangular $L$ (column-major) whose diagonal
 /// holds the reciprocals $1 / l_{jj}$, and returns $\|z\|^2$.
 #[inline]
@@ -588,15 +605,7 @@ impl Simulation {
             }
             let w = &mut ws.w[..p];
             w.fill(0.0);
-            match w_diagonal {
-                Some(l) => {
-                    let zw = &zw[..p];
-                    for i in 0..p {
-                        w[i] += l[i] * zw[i];
-                    }
-                }
-                None => self.measurement.add_transformed(zw, w),
-            }
+            add_noise(&self.measurement, w_diagonal, zw, w);
             let y_obs = &mut ws.y_obs[..p];
             for i in 0..p {
                 let mut du = 0.0;
@@ -677,15 +686,7 @@ impl Simulation {
                 }
                 x_next[i] = s;
             }
-            match v_diagonal {
-                Some(l) => {
-                    let zv = &zv[..n];
-                    for i in 0..n {
-                        x_next[i] += l[i] * zv[i];
-                    }
-                }
-                None => self.process.add_transformed(zv, x_next),
-            }
+            add_noise(&self.process, v_diagonal, zv, x_next);
             std::mem::swap(&mut ws.x, &mut ws.x_next);
         }
     }

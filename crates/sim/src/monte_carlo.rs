@@ -175,9 +175,10 @@ const BUCKETS: usize = 1024;
 /// # Algorithm
 /// The six order statistics the three percentiles interpolate are found by counting:
 /// one pass puts every value in one of 1024 buckets by the monotone map
-/// $b(v) = \min(\lfloor (v - v_{\min}) \cdot 1024 / (v_{\max} - v_{\min}) \rfloor, 1023)$
-/// (rounded subtraction and multiplication by a positive number never reverse an order,
-/// so every value of a bucket is at most every value of the next), the running counts
+/// $b(v) = \min(\operatorname{round}((v - v_{\min}) \cdot 1024 / (v_{\max} - v_{\min})), 1023)$
+/// (rounded subtraction, multiplication by a positive number and rounding to an integer
+/// never reverse an order, so every value of a bucket is at most every value of the
+/// next), the running counts
 /// name the buckets holding the wanted ranks, a second pass gathers the values of just
 /// those buckets, and a sort of the gathered values (by `total_cmp`, as a full sort would
 /// order them) reads the ranks off. The same order statistics as a full sort, so the same
@@ -187,6 +188,7 @@ const BUCKETS: usize = 1024;
 #[derive(Debug, Default)]
 struct Percentiles {
     counts: Vec<u32>,
+    wanted: Vec<bool>,
     gathered: Vec<f64>,
 }
 
@@ -241,15 +243,25 @@ impl Percentiles {
         }
         let (mut lo, mut hi) = (v[0], v[0]);
         for &x in v {
-            lo = lo.min(x);
-            hi = hi.max(x);
+            // No NaN: plain comparisons.
+            if x < lo {
+                lo = x;
+            }
+            if x > hi {
+                hi = x;
+            }
         }
         let spread = hi - lo;
         if !(spread.is_finite() && spread > 0.0) {
             return false;
         }
         let scale = BUCKETS as f64 / spread;
-        let bucket = |x: f64| (((x - lo) * scale) as usize).min(BUCKETS - 1);
+        // t = (x - lo) scale lies in [0, 1024 (1 + eps)]; adding 2^52 rounds it to the
+        // nearest integer and leaves that integer in the low mantissa bits (the ulp of
+        // [2^52, 2^53) is 1): a monotone map without a saturating float-to-int cast.
+        const ROUND: f64 = (1u64 << 52) as f64;
+        let bucket =
+            |x: f64| ((((x - lo) * scale + ROUND).to_bits() & 0xF_FFFF) as usize).min(BUCKETS - 1);
         self.counts.clear();
         self.counts.resize(BUCKETS, 0);
         for &x in v {
@@ -280,10 +292,14 @@ impl Percentiles {
         if 4 * total > len {
             return false;
         }
-        let wanted = |b: usize| where_.iter().any(|&(w, _)| w == b);
+        self.wanted.clear();
+        self.wanted.resize(BUCKETS, false);
+        for &(b, _) in &where_ {
+            self.wanted[b] = true;
+        }
         self.gathered.clear();
         for &x in v {
-            if wanted(bucket(x)) {
+            if self.wanted[bucket(x)] {
                 self.gathered.push(x);
             }
         }

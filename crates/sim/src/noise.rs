@@ -166,7 +166,9 @@ impl GaussianNoise {
     pub fn add_sample(&self, rng: &mut Xoshiro256PlusPlus, out: &mut [f64]) {
         assert_eq!(out.len(), self.dim, "out: wrong length");
         for col in self.factor.chunks_exact(self.dim) {
-            let z: f64 = rng.sample(StandardNormal);
+            let mut z = [0.0];
+            fill_standard_normal(rng, &mut z);
+            let z = z[0];
             for (o, l) in out.iter_mut().zip(col) {
                 *o += l * z;
             }
@@ -216,15 +218,17 @@ impl GaussianNoise {
 /// `Normal::new(0, 1)` the ziggurat plus a multiply-add, 3.76 ns; the raw
 /// Xoshiro256++ `u64` alone 32 instructions, 0.94 ns (times from `docs/performance.md`,
 /// instructions from `examples/callgrind_loop.rs`). The f64 ziggurat is exact to the
-/// last bit of its tables, and no other rand_distr sampler is cheaper. rand_distr does
-/// not inline it: of the 57 instructions a draw costs in this loop, about 22 are the
-/// call (six saved registers, the generator's state loaded and stored), the floor for a
-/// sampler called per value. What batching buys is not a cheaper sample but a tight
-/// loop with nothing else in flight, and a loop body without the calls: the closed loop
-/// draws the normals of a block of samples here, before the steps that use them, in
-/// the order the steps would have drawn them (sim/paper_servo_100: 2283 -> 1084
-/// instructions a step together with the fixed-order loop).
-#[inline]
+/// last bit of its tables, and no other rand_distr sampler is cheaper.
+///
+/// Called per value, rand_distr's sampler is not inlined (about 22 of the 57
+/// instructions a draw are then the call: six saved registers, the generator's state
+/// loaded and stored). This function is the crate's one call site of it
+/// ([`GaussianNoise::add_sample`] comes here too), kept out of line, and the crate is
+/// built with one codegen unit in release (workspace `Cargo.toml`): the sampler is then
+/// inlined here, 43 instructions a draw in the closed loop's blocks. The closed loop
+/// draws the normals of a block of samples here, before the steps that use them, in the
+/// order the steps would have drawn them.
+#[inline(never)]
 pub fn fill_standard_normal(rng: &mut Xoshiro256PlusPlus, z: &mut [f64]) {
     for zi in z {
         *zi = rng.sample(StandardNormal);

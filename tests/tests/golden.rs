@@ -96,18 +96,23 @@ fn kalman_design_matches_golden() {
     check(f);
 }
 
-#[test]
-fn lqr_design_matches_golden() {
-    let g = golden("lqr.json").unwrap();
+/// The paper's LQR: dlqr of the helicopter at h = 0.4 with Q = I4, R = 0.2.
+fn paper_lqr() -> lqg_control::Dlqr {
     let d = Helicopter::default().discrete(0.4).unwrap();
-    let l = dlqr(
+    dlqr(
         d.a(),
         d.b(),
         eye(4, 1.0).as_ref(),
         eye(1, 0.2).as_ref(),
         None,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn lqr_design_matches_golden() {
+    let g = golden("lqr.json").unwrap();
+    let l = paper_lqr();
     let mut f = Vec::new();
     f.extend(compare("lqr.json", "k", &g["k"], l.k.as_ref(), TOL));
     f.extend(compare("lqr.json", "s", &g["s"], l.s.as_ref(), TOL));
@@ -154,15 +159,7 @@ fn finite_horizon_gains_match_golden() {
 #[test]
 fn altered_golden_number_is_reported() {
     let g = golden("lqr.json").unwrap();
-    let d = Helicopter::default().discrete(0.4).unwrap();
-    let l = dlqr(
-        d.a(),
-        d.b(),
-        eye(4, 1.0).as_ref(),
-        eye(1, 0.2).as_ref(),
-        None,
-    )
-    .unwrap();
+    let l = paper_lqr();
     assert!(compare("lqr.json", "k", &g["k"], l.k.as_ref(), TOL).is_empty());
     let mut altered = g["k"].clone();
     let v = altered[0][2].as_f64().unwrap();

@@ -475,6 +475,7 @@ fn solve_lower(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
             faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
             faer::Par::Seq,
         );
+        dense::end_faer_simd();
     }
 }
 
@@ -488,6 +489,7 @@ fn solve_lower_transpose(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
             faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
             faer::Par::Seq,
         );
+        dense::end_faer_simd();
     }
 }
 
@@ -759,10 +761,9 @@ impl SpdSolver {
             dense::cholesky(&mut l, a, m).ok()?;
             Some(Self::Small { l, m })
         } else {
-            MatRef::from_column_major_slice(a, m, m)
-                .llt(faer::Side::Lower)
-                .ok()
-                .map(Self::Large)
+            let llt = MatRef::from_column_major_slice(a, m, m).llt(faer::Side::Lower);
+            dense::end_faer_simd();
+            llt.ok().map(Self::Large)
         }
     }
 
@@ -779,6 +780,7 @@ impl SpdSolver {
                     llt,
                     faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
                 );
+                dense::end_faer_simd();
             }
         }
     }
@@ -812,9 +814,11 @@ fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
     if n < FAER_THRESHOLD {
         dense::cholesky(&mut scratch[..n * n], q, n).is_ok()
     } else {
-        MatRef::from_column_major_slice(q, n, n)
+        let definite = MatRef::from_column_major_slice(q, n, n)
             .llt(faer::Side::Lower)
-            .is_ok()
+            .is_ok();
+        dense::end_faer_simd();
+        definite
     }
 }
 

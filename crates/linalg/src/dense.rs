@@ -13,6 +13,22 @@ use faer::{Accum, MatMut, MatRef, Par};
 /// From this order on, products and factorizations go to faer.
 pub(crate) const FAER_THRESHOLD: usize = 24;
 
+/// Clears the upper halves of the vector registers (`vzeroupper`) after a faer kernel.
+///
+/// Some of faer's AVX-512 matrix-product kernels return with the upper register halves
+/// dirty. This crate's own loops are compiled for the baseline target (SSE2 encoding),
+/// and every such instruction then pays for the dirty state: the Francis QR on the
+/// 64 x 64 closed loop of `dare/random_n64` took 1.26 ms after a faer product against
+/// 0.45 ms without one (the same instructions; best of 200). Call this after every faer
+/// call whose result is then worked on here. A no-op without AVX.
+#[inline]
+pub(crate) fn end_faer_simd() {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = faer::traits::pulp::core_arch::x86::Avx::try_new() {
+        avx._mm256_zeroupper();
+    }
+}
+
 /// Whether an operand is used as stored or transposed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Op {
@@ -62,6 +78,7 @@ pub(crate) fn gemm(
             Accum::Replace
         };
         faer::linalg::matmul::matmul(cv, beta, av, bv, alpha, Par::Seq);
+        end_faer_simd();
         return;
     }
     if m == n && n == k && gemm_square_fixed(c, accumulate, alpha, a, op_a, b, op_b, n) {
@@ -214,6 +231,7 @@ impl Lu {
         if n >= FAER_THRESHOLD {
             let view = MatRef::from_column_major_slice(a, n, n);
             let lu = view.partial_piv_lu();
+            end_faer_simd();
             let u = lu.U();
             let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
             for i in 0..n {
@@ -255,6 +273,7 @@ impl Lu {
             Lu::Large(lu) => {
                 let n = lu.L().nrows();
                 lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, nrhs));
+                end_faer_simd();
             }
             Lu::Small { n, lu, piv } => {
                 fn fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64], nrhs: usize) {

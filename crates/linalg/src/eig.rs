@@ -1,16 +1,27 @@
 //! Eigenvalues of a real square matrix: the $\lambda \in \mathbb{C}$ with $\det(A - \lambda I) = 0$.
 //!
-//! Below [`FAER_THRESHOLD`] the work is done here, on a contiguous column-major copy and a
-//! caller-owned workspace, because faer's per-call setup dominates on 4x4 matrices:
+//! Up to order [`FRANCIS_UP_TO`] (160) the work is done here, on a contiguous column-major
+//! copy and a caller-owned workspace: faer's per-call setup dominates on 4x4 matrices, and
+//! up to order 160 its eigenvalue path was slower than these loops (see the constant):
 //! balancing (permutation and power-of-two scaling, LAPACK `dgebal`), Householder reduction
 //! to upper Hessenberg form (`dgehd2`), and the Francis double-shift implicit QR iteration
-//! of LAPACK `dlahqr` with the 2x2 standardization of `dlanv2`. From the threshold on,
-//! faer's own eigenvalue solver takes over.
+//! of LAPACK `dlahqr` with the 2x2 standardization of `dlanv2`. Above that order faer's
+//! multishift QR with aggressive early deflation takes over.
 
-use crate::dense::{self, FAER_THRESHOLD};
+use crate::dense;
 use crate::{LinalgError, check};
 use faer::linalg::evd::SchurParams;
 use faer::{MatRef, Par, c64};
+
+/// Orders up to which [`eigenvalues_in_place`] runs its own Francis QR rather than
+/// faer's solver. faer's eigenvalue path (no balancing, unblocked Hessenberg reduction
+/// and `lahqr` below order 75, multishift QR with aggressive early deflation above) was
+/// slower at every order measured up to 160 (best of 20..200 on one core): random
+/// matrices of order 64 take 0.45 ms here against 0.82 ms, of order 128 3.2 ms against
+/// 3.6 ms, of order 160 5.6 ms against 6.3 ms, but of order 200 10.7 ms against 9.5 ms;
+/// the closed loop of `dare/random_n64` 0.39 ms against 0.67 ms, of `dare/random_n128`
+/// 2.6 ms against 2.7 ms.
+const FRANCIS_UP_TO: usize = 160;
 
 /// Name of the small-order method in [`LinalgError::NoConvergence`].
 const METHOD_QR: &str = "eigenvalues (Francis QR)";
@@ -38,7 +49,7 @@ const DAT2: f64 = -0.4375;
 /// - [`LinalgError::NoConvergence`] if the QR iteration does not converge (method
 ///   `"eigenvalues (Francis QR)"`, with the iterations spent on the window that failed and
 ///   its last subdiagonal relative to the neighbouring diagonal entries), or faer's solver
-///   fails for large orders (method `"eigenvalues (faer)"`, iterations and residual
+///   fails for orders above 160 (method `"eigenvalues (faer)"`, iterations and residual
 ///   unknown: 0 and NaN). Neither has been observed on finite input.
 ///
 /// # Accuracy
@@ -53,14 +64,14 @@ const DAT2: f64 = -0.4375;
 ///
 /// # Algorithm
 ///
-/// For orders below 24: balancing as in LAPACK `dgebal` (Parlett & Reinsch 1969, with the
+/// Up to order 160: balancing as in LAPACK `dgebal` (Parlett & Reinsch 1969, with the
 /// 2-norm criterion of James, Langou & Lowery 2014), Householder reduction to Hessenberg
 /// form, and the Francis double-shift QR iteration as in LAPACK `dlahqr` (eigenvalues only;
 /// Francis 1961/62; deflation criterion of Ahues & Tisseur, LAPACK Working Note 122, 1997;
 /// exceptional shifts every 10 iterations without deflation; at most $30\max(10, n_w)$
 /// iterations for a window of order $n_w$), with 2x2 blocks resolved by the
 /// standardization of LAPACK `dlanv2` (Bai & Demmel 1993). See also Golub & Van Loan,
-/// *Matrix Computations*, 4th ed., algorithms 7.4.2 and 7.5.2. From order 24 on, faer's
+/// *Matrix Computations*, 4th ed., algorithms 7.4.2 and 7.5.2. Above order 160, faer's
 /// `eigenvalues`.
 ///
 /// # Example
@@ -92,8 +103,9 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<c64>, LinalgError> {
 /// first) in the order of [`eigenvalues`].
 ///
 /// `work` is scratch; it grows to `n * n + 3 * n` entries on first use, after which
-/// repeated calls of the same order do not allocate (`out` needs capacity `n`). Orders from
-/// [`FAER_THRESHOLD`] on go to faer, which allocates. The input must be finite (unchecked).
+/// repeated calls of the same order do not allocate (`out` needs capacity `n`). Orders
+/// above [`FRANCIS_UP_TO`] go to faer, which allocates. The input must be finite
+/// (unchecked).
 pub(crate) fn eigenvalues_in_place(
     out: &mut Vec<c64>,
     a: &[f64],
@@ -105,7 +117,7 @@ pub(crate) fn eigenvalues_in_place(
     if n == 0 {
         return Ok(());
     }
-    if n >= FAER_THRESHOLD {
+    if n > FRANCIS_UP_TO {
         faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n))?;
         out.sort_by(|x, y| order(x, modulus(x), y, modulus(y)));
         return Ok(());
@@ -199,6 +211,7 @@ fn faer_eigenvalues(out: &mut Vec<c64>, a: MatRef<'_, f64>) -> Result<(), Linalg
         iterations: 0,
         residual: f64::NAN,
     })?;
+    dense::end_faer_simd();
     let (re, im) = (re.column_vector(), im.column_vector());
     out.extend((0..n).map(|i| c64::new(re[i] + 0.0, im[i] + 0.0)));
     Ok(())
@@ -1078,16 +1091,41 @@ mod tests {
     }
 
     #[test]
-    fn order_30_goes_through_faer() {
-        // Tolerance: 1e-10 (cond(S) about 30 at this order).
+    fn order_30_matches_known_spectrum() {
+        // Through our Francis QR (it went through faer before FRANCIS_UP_TO; the faer
+        // path is tested at order 200 below). Tolerance: 1e-10 (cond(S) about 30 at this
+        // order).
         let reals: Vec<f64> = (0..20).map(|k| 1.5 - 0.13 * k as f64).collect();
         let pairs: Vec<(f64, f64)> = (0..5)
             .map(|k| (0.2 * k as f64 - 0.5, 0.3 + 0.1 * k as f64))
             .collect();
         let (a, want) = similar(&reals, &pairs, 3);
         assert_eq!(a.nrows(), 30);
-        assert!(a.nrows() >= FAER_THRESHOLD);
+        assert!(a.nrows() >= dense::FAER_THRESHOLD && a.nrows() <= FRANCIS_UP_TO);
         check(&eig(&a), &want, 1e-10);
+    }
+
+    #[test]
+    fn orders_24_to_160_agree_with_faer() {
+        // Our Francis QR where it replaced faer's solver, against faer's solver (an
+        // independent implementation: no balancing, faer's Hessenberg reduction, lahqr or
+        // multishift QR) as in `random_matrices_agree_with_faer`, with its tolerances:
+        // 1e-10 |A|_F, and the sum against the trace to 10 n eps |A|_F.
+        for n in [24, 37, 64, 75, 100, 128, FRANCIS_UP_TO] {
+            for seed in 0..2 {
+                let a = Stream(1000 * n as u64 + seed).matrix(n);
+                let got = eig(&a);
+                let want: Vec<c64> = a.eigenvalues().unwrap();
+                let norm = fro(&a);
+                check(&got, &want, 1e-10 * norm);
+                let sum: f64 = got.iter().map(|z| z.re).sum();
+                let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
+                assert!(
+                    (sum - trace).abs() <= 10.0 * n as f64 * EPS * norm,
+                    "n = {n}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -216,6 +216,7 @@ pub(crate) fn gemm_symmetric(
         alpha,
         Par::Seq,
     );
+    dense::end_faer_simd();
     mirror_lower(c, n);
 }
 

@@ -833,13 +833,25 @@ fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
 #[inline]
 pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
     let norm1 = dense::norm1(a, n, n);
+    // Row sums, each over j = 0, 1, ... as a row-by-row loop would (the same bits), but
+    // accumulated column by column for up to 64 rows at a time: unit stride, and the
+    // rows' additions independent of each other.
+    const ROWS: usize = 64;
     let mut row_sums = 0.0_f64;
-    for i in 0..n {
-        let mut s = 0.0;
+    let mut acc = [0.0_f64; ROWS];
+    for i0 in (0..n).step_by(ROWS) {
+        let len = ROWS.min(n - i0);
+        let acc = &mut acc[..len];
+        acc.fill(0.0);
         for j in 0..n {
-            s += a[i + j * n].abs();
+            let col = &a[i0 + j * n..i0 + j * n + len];
+            for (s, v) in acc.iter_mut().zip(col) {
+                *s += v.abs();
+            }
         }
-        row_sums = row_sums.max(s);
+        for &s in acc.iter() {
+            row_sums = row_sums.max(s);
+        }
     }
     let fro = dense::norm_fro(a);
     (n as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
@@ -1294,6 +1306,34 @@ mod tests {
             None,
             &DareParams::default(),
         )
+    }
+
+    #[test]
+    fn next_change_bound_gives_the_bits_of_the_row_by_row_loop() {
+        // Reference: the plain row-by-row formula (exact equality), for orders below, at
+        // and above the 64-row blocks of the column-wise accumulation.
+        let plain = |a: &[f64], n: usize| {
+            let mut row_sums = 0.0_f64;
+            for i in 0..n {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += a[i + j * n].abs();
+                }
+                row_sums = row_sums.max(s);
+            }
+            let fro = dense::norm_fro(a);
+            (n as f64).sqrt() * (fro * fro).min(dense::norm1(a, n, n) * row_sums)
+        };
+        for n in [1, 3, 8, 63, 64, 65, 130] {
+            let a: Vec<f64> = (0..n * n)
+                .map(|k| (0.3 + 1.1 * k as f64).sin() * 10f64.powi((k % 5) as i32 - 2))
+                .collect();
+            assert_eq!(
+                next_change_bound(&a, n).to_bits(),
+                plain(&a, n).to_bits(),
+                "n = {n}"
+            );
+        }
     }
 
     #[test]

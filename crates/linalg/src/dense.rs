@@ -413,50 +413,124 @@ pub(crate) fn cholesky(l: &mut [f64], a: &[f64], n: usize) -> Result<(), (usize,
 }
 
 /// Overwrites the `n x nrhs` matrix `b` with `L^{-1} b` for lower-triangular `L` (`l`).
+///
+/// Four right-hand sides go through each column of `L` together, each with the operations
+/// (and bits) of its own substitution: one at a time, every step waits for the division
+/// before it, and the `m = 16` solves of `dare/random_n64` took 5 % of its time.
 pub(crate) fn solve_lower_in_place(l: &[f64], n: usize, b: &mut [f64], nrhs: usize) {
-    for c in 0..nrhs {
-        let x = &mut b[c * n..(c + 1) * n];
-        for j in 0..n {
-            x[j] /= l[j + j * n];
-            let xj = x[j];
-            if xj != 0.0 {
-                for i in j + 1..n {
-                    x[i] -= l[i + j * n] * xj;
-                }
+    let step = |x: &mut [f64], j: usize| {
+        x[j] /= l[j + j * n];
+        let xj = x[j];
+        if xj != 0.0 {
+            for (xi, lij) in x[j + 1..].iter_mut().zip(&l[j + 1 + j * n..(j + 1) * n]) {
+                *xi -= lij * xj;
             }
+        }
+    };
+    let b = &mut b[..n * nrhs];
+    let mut blocks = b.chunks_exact_mut(4 * n.max(1));
+    for block in &mut blocks {
+        let mut xs: [&mut [f64]; 4] = split4(block, n);
+        for j in 0..n {
+            for x in xs.iter_mut() {
+                step(x, j);
+            }
+        }
+    }
+    for x in blocks.into_remainder().chunks_exact_mut(n.max(1)) {
+        for j in 0..n {
+            step(x, j);
         }
     }
 }
 
-/// Overwrites the `n x nrhs` matrix `b` with `L^{-T} b` for lower-triangular `L` (`l`).
+/// Overwrites the `n x nrhs` matrix `b` with `L^{-T} b` for lower-triangular `L` (`l`),
+/// four right-hand sides at a time as [`solve_lower_in_place`].
 pub(crate) fn solve_lower_transpose_in_place(l: &[f64], n: usize, b: &mut [f64], nrhs: usize) {
-    for c in 0..nrhs {
-        let x = &mut b[c * n..(c + 1) * n];
+    let step = |x: &mut [f64], j: usize| {
+        let mut s = x[j];
+        for (lij, xi) in l[j + 1 + j * n..(j + 1) * n].iter().zip(&x[j + 1..]) {
+            s -= lij * xi;
+        }
+        x[j] = s / l[j + j * n];
+    };
+    let b = &mut b[..n * nrhs];
+    let mut blocks = b.chunks_exact_mut(4 * n.max(1));
+    for block in &mut blocks {
+        let mut xs: [&mut [f64]; 4] = split4(block, n);
         for j in (0..n).rev() {
-            let mut s = x[j];
-            for i in j + 1..n {
-                s -= l[i + j * n] * x[i];
+            for x in xs.iter_mut() {
+                step(x, j);
             }
-            x[j] = s / l[j + j * n];
         }
     }
+    for x in blocks.into_remainder().chunks_exact_mut(n.max(1)) {
+        for j in (0..n).rev() {
+            step(x, j);
+        }
+    }
+}
+
+/// The four consecutive length-`n` columns of `block` (`4 n` long).
+fn split4(block: &mut [f64], n: usize) -> [&mut [f64]; 4] {
+    let (x0, rest) = block.split_at_mut(n);
+    let (x1, rest) = rest.split_at_mut(n);
+    let (x2, x3) = rest.split_at_mut(n);
+    [x0, x1, x2, x3]
 }
 
 /// Matrix 1-norm (largest absolute column sum).
+///
+/// Four columns are summed side by side, each from its first row down as a plain loop
+/// would (so the same bits): one column at a time, every addition waits for the one
+/// before, which made the norms of the doubling loop a tenth of `dare/random_n64`.
 pub(crate) fn norm1(a: &[f64], rows: usize, cols: usize) -> f64 {
-    (0..cols)
-        .map(|j| {
-            a[j * rows..(j + 1) * rows]
-                .iter()
-                .map(|v| v.abs())
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max)
+    const LANES: usize = 4;
+    let a = &a[..rows * cols];
+    let mut best = 0.0_f64;
+    let mut blocks = a.chunks_exact(LANES * rows.max(1));
+    for block in &mut blocks {
+        let (c0, rest) = block.split_at(rows);
+        let (c1, rest) = rest.split_at(rows);
+        let (c2, c3) = rest.split_at(rows);
+        let mut s = [0.0_f64; LANES];
+        for i in 0..rows {
+            s[0] += c0[i].abs();
+            s[1] += c1[i].abs();
+            s[2] += c2[i].abs();
+            s[3] += c3[i].abs();
+        }
+        for v in s {
+            best = best.max(v);
+        }
+    }
+    for col in blocks.remainder().chunks_exact(rows.max(1)) {
+        best = best.max(col.iter().map(|v| v.abs()).sum::<f64>());
+    }
+    best
+}
+
+/// Largest absolute entry (`0.0` for an empty slice), over four interleaved lanes: the
+/// maximum does not depend on the order, so the lanes give the bits of a plain loop
+/// without its chain of dependent comparisons. NaN entries are skipped, as by `f64::max`.
+pub(crate) fn max_abs(a: &[f64]) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let mut chunks = a.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            m[k] = m[k].max(c[k].abs());
+        }
+    }
+    let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
+    for v in chunks.remainder() {
+        best = best.max(v.abs());
+    }
+    best
 }
 
 /// Frobenius norm, scaled to avoid overflow.
 pub(crate) fn norm_fro(a: &[f64]) -> f64 {
-    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(a);
     if scale == 0.0 || !scale.is_finite() {
         return scale;
     }
@@ -606,5 +680,89 @@ mod tests {
         assert_eq!(norm1(&a, 2, 2), 7.0);
         assert!((norm_fro(&a) - 30.0_f64.sqrt()).abs() < 1e-15);
         assert_eq!(norm_fro(&[0.0, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn blocked_triangular_solves_give_the_bits_of_one_column_at_a_time() {
+        // Reference: the plain substitutions, one right-hand side after the other (exact
+        // equality), for right-hand-side counts with and without a remainder of four, and
+        // with zeros in the right-hand sides (the skipped updates).
+        for n in [1, 5, 16, 17] {
+            let mut l = filled(n * n, 0.9 + n as f64);
+            for j in 0..n {
+                for i in 0..j {
+                    l[i + j * n] = 0.0;
+                }
+                l[j + j * n] = 2.0 + l[j + j * n].abs();
+            }
+            for nrhs in [1, 3, 4, 9, 64] {
+                let mut b = filled(n * nrhs, 0.2 + nrhs as f64);
+                for k in (0..b.len()).step_by(5) {
+                    b[k] = 0.0;
+                }
+                let (mut lo, mut lo_ref) = (b.clone(), b.clone());
+                solve_lower_in_place(&l, n, &mut lo, nrhs);
+                let (mut lt, mut lt_ref) = (b.clone(), b);
+                solve_lower_transpose_in_place(&l, n, &mut lt, nrhs);
+                for c in 0..nrhs {
+                    let x = &mut lo_ref[c * n..(c + 1) * n];
+                    for j in 0..n {
+                        x[j] /= l[j + j * n];
+                        let xj = x[j];
+                        if xj != 0.0 {
+                            for i in j + 1..n {
+                                x[i] -= l[i + j * n] * xj;
+                            }
+                        }
+                    }
+                    let x = &mut lt_ref[c * n..(c + 1) * n];
+                    for j in (0..n).rev() {
+                        let mut s = x[j];
+                        for i in j + 1..n {
+                            s -= l[i + j * n] * x[i];
+                        }
+                        x[j] = s / l[j + j * n];
+                    }
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&lo), bits(&lo_ref), "n = {n}, nrhs = {nrhs}");
+                assert_eq!(bits(&lt), bits(&lt_ref), "n = {n}, nrhs = {nrhs}");
+            }
+        }
+    }
+
+    #[test]
+    fn interleaved_norms_give_the_bits_of_plain_loops() {
+        // Reference: the column-by-column loops they replace (exact equality), on shapes
+        // with and without a remainder of the four lanes, with NaN and signed zeros.
+        let plain_norm1 = |a: &[f64], rows: usize, cols: usize| {
+            let mut best = 0.0_f64;
+            for j in 0..cols {
+                let s: f64 = a[j * rows..(j + 1) * rows].iter().map(|v| v.abs()).sum();
+                best = best.max(s);
+            }
+            best
+        };
+        let plain_max = |a: &[f64]| a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (rows, cols) in [(0, 3), (1, 1), (3, 5), (7, 4), (64, 64), (65, 66), (16, 9)] {
+            let mut a = filled(rows * cols, 0.37 + rows as f64);
+            for (k, v) in a.iter_mut().enumerate() {
+                *v = (*v * 1e3).sin() * 10f64.powi((k % 7) as i32 - 3);
+            }
+            assert_eq!(
+                norm1(&a, rows, cols).to_bits(),
+                plain_norm1(&a, rows, cols).to_bits()
+            );
+            assert_eq!(max_abs(&a).to_bits(), plain_max(&a).to_bits());
+            if !a.is_empty() {
+                a[rows * cols / 2] = f64::NAN;
+                a[0] = -0.0;
+                assert_eq!(
+                    norm1(&a, rows, cols).to_bits(),
+                    plain_norm1(&a, rows, cols).to_bits()
+                );
+                assert_eq!(max_abs(&a).to_bits(), plain_max(&a).to_bits());
+            }
+        }
     }
 }

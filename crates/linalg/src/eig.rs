@@ -131,7 +131,39 @@ pub(crate) fn eigenvalues_in_place(
     let (v, rest) = rest.split_at_mut(n);
     let w = &mut rest[..n];
     h.copy_from_slice(a);
-    francis_eigenvalues(out, h, n, scale, v, w)
+    if n < dense::FAER_THRESHOLD {
+        return francis_eigenvalues(out, h, n, scale, v, w);
+    }
+    faer::traits::pulp::Arch::new().dispatch(Francis {
+        out,
+        h,
+        n,
+        scale,
+        v,
+        w,
+    })
+}
+
+/// [`francis_eigenvalues`] compiled for the best instruction set of the machine (pulp's
+/// runtime dispatch, as faer's kernels), for orders from [`dense::FAER_THRESHOLD`] on: VEX
+/// encoding and four-wide loops took the closed loop of `dare/random_n64` from 0.39 ms
+/// to 0.34 ms (best of 200). The same operations in the same order (Rust never contracts
+/// a product and a sum into an FMA), so the same bits as the baseline build.
+struct Francis<'a> {
+    out: &'a mut Vec<c64>,
+    h: &'a mut [f64],
+    n: usize,
+    scale: &'a mut [f64],
+    v: &'a mut [f64],
+    w: &'a mut [f64],
+}
+
+impl faer::traits::pulp::WithSimd for Francis<'_> {
+    type Output = Result<(), LinalgError>;
+    #[inline(always)]
+    fn with_simd<S: faer::traits::pulp::Simd>(self, _simd: S) -> Self::Output {
+        francis_eigenvalues(self.out, self.h, self.n, self.scale, self.v, self.w)
+    }
 }
 
 /// The small-order algorithm on the `n x n` column-major matrix `h` (overwritten), with
@@ -1103,6 +1135,27 @@ mod tests {
         assert_eq!(a.nrows(), 30);
         assert!(a.nrows() >= dense::FAER_THRESHOLD && a.nrows() <= FRANCIS_UP_TO);
         check(&eig(&a), &want, 1e-10);
+    }
+
+    #[test]
+    fn dispatched_francis_gives_the_bits_of_the_baseline_build() {
+        for n in [24, 64, 101] {
+            let a = Stream(77 + n as u64).matrix(n);
+            let flat = dense::to_vec(a.as_ref());
+            let (mut got, mut work) = (Vec::new(), Vec::new());
+            eigenvalues_in_place(&mut got, &flat, n, &mut work).unwrap();
+            let mut h = flat.clone();
+            let (mut scale, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let mut want = Vec::new();
+            francis_eigenvalues(&mut want, &mut h, n, &mut scale, &mut v, &mut w).unwrap();
+            assert_eq!(got.len(), n);
+            for (x, y) in got.iter().zip(&want) {
+                assert_eq!(
+                    (x.re.to_bits(), x.im.to_bits()),
+                    (y.re.to_bits(), y.im.to_bits())
+                );
+            }
+        }
     }
 
     #[test]

@@ -629,14 +629,12 @@ fn doubling(
                 pivot_ratio: ratio,
             });
         }
-        // [Y1 | Y2] = W^{-1} [A | G].
-        w.rhs[..nn].copy_from_slice(&w.ak);
-        w.rhs[nn..].copy_from_slice(&w.gk);
-        w.lu.solve_in_place(&mut w.rhs, 2 * n);
-        let (y1, y2) = w.rhs.split_at(nn);
-        // G += A Y2 A' (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
-        dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y2, Op::N, n, n, n);
-        gemm_symmetric(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n);
+        // Y1 = W^{-1} A. G's update (with Y2 = W^{-1} G) comes after the convergence
+        // tests, so the last step, whose G nobody reads, skips it (a solve with n
+        // right-hand sides and two products, a third of the step).
+        let (y1, y2) = w.rhs.split_at_mut(nn);
+        y1.copy_from_slice(&w.ak);
+        w.lu.solve_in_place(y1, n);
         // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
         // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
@@ -647,7 +645,7 @@ fn doubling(
         if n < FAER_THRESHOLD {
             dense::symmetrize_in_place(&mut w.hk, n);
         }
-        // A = A Y1.
+        // A = A Y1; the old A stays in t1 for G's update.
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
         std::mem::swap(&mut w.ak, &mut w.t1);
         let hn = dense::norm1(&w.hk, n, n);
@@ -670,6 +668,14 @@ fn doubling(
             break;
         }
         prev_change = change;
+        if iterations == params.max_iterations {
+            break;
+        }
+        // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
+        y2.copy_from_slice(&w.gk);
+        w.lu.solve_in_place(y2, n);
+        dense::gemm(&mut w.t2, false, 1.0, &w.t1, Op::N, y2, Op::N, n, n, n);
+        gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
     }
     let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
     for i in 0..n {

@@ -45,6 +45,17 @@ pub fn square(name: &'static str, a: MatRef<'_, f64>) -> Result<usize, LinalgErr
 /// Checks that every entry of `a` is finite.
 pub fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError> {
     for j in 0..a.ncols() {
+        // Contiguous columns (the usual case) are scanned eight entries at a time without
+        // a branch per entry; the first non-finite entry is then located as before.
+        if let Some(col) = a.col(j).try_as_col_major() {
+            let col = col.as_slice();
+            if col
+                .chunks(8)
+                .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()))
+            {
+                continue;
+            }
+        }
         for i in 0..a.nrows() {
             let value = a[(i, j)];
             if !value.is_finite() {
@@ -64,10 +75,16 @@ pub fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError>
 /// (the rounding of a product formed in a different order).
 pub fn symmetric(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError> {
     let n = a.nrows();
+    // The largest entry does not depend on the order of the comparisons.
     let mut scale = 0.0_f64;
     for j in 0..n {
-        for i in 0..n {
-            scale = scale.max(a[(i, j)].abs());
+        match a.col(j).try_as_col_major() {
+            Some(col) => scale = scale.max(crate::dense::max_abs(col.as_slice())),
+            None => {
+                for i in 0..n {
+                    scale = scale.max(a[(i, j)].abs());
+                }
+            }
         }
     }
     let tol = 100.0 * n as f64 * f64::EPSILON * scale;
@@ -90,4 +107,51 @@ pub fn symmetric(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgErr
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    #[test]
+    fn finite_names_the_first_bad_entry_in_column_order_for_any_layout() {
+        // Contiguous columns take the chunked scan, a transposed view the entry loop;
+        // both report the first non-finite entry in column-major order.
+        for (bad, want) in [((11, 5), (11, 5)), ((0, 0), (0, 0)), ((12, 6), (12, 6))] {
+            let mut a = Mat::<f64>::from_fn(13, 7, |i, j| (i * 7 + j) as f64);
+            a[bad] = f64::NAN;
+            a[(12, 6)] = f64::INFINITY;
+            match finite("a", a.as_ref()) {
+                Err(LinalgError::NonFinite { row, col, .. }) => assert_eq!((row, col), want),
+                other => panic!("{other:?}"),
+            }
+            match finite("a", a.transpose()) {
+                Err(LinalgError::NonFinite { row, col, .. }) => {
+                    // Entry (i, j) of `a` is (j, i) of the transpose, whose column-major
+                    // order runs over i first: the first bad one has the smallest (i, j).
+                    let (i, j) = bad.min((12, 6));
+                    assert_eq!((row, col), (j, i));
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        assert!(finite("a", Mat::<f64>::zeros(9, 3).as_ref()).is_ok());
+    }
+
+    #[test]
+    fn symmetric_scale_and_worst_entry_for_any_layout() {
+        let mut a = Mat::<f64>::from_fn(10, 10, |i, j| (i + j) as f64 - 4.5);
+        assert!(symmetric("q", a.as_ref()).is_ok());
+        a[(7, 2)] += 1e-3;
+        a[(8, 1)] -= 2e-3;
+        for v in [a.as_ref(), a.transpose()] {
+            match symmetric("q", v) {
+                Err(LinalgError::NotSymmetric { difference, .. }) => {
+                    assert_eq!(difference, (a[(8, 1)] - a[(1, 8)]).abs());
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
 }

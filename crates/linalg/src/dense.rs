@@ -553,8 +553,9 @@ pub(crate) fn symmetrize_in_place(a: &mut [f64], n: usize) {
 pub(crate) fn to_vec(a: MatRef<'_, f64>) -> Vec<f64> {
     let mut v = Vec::with_capacity(a.nrows() * a.ncols());
     for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            v.push(a[(i, j)]);
+        match a.col(j).try_as_col_major() {
+            Some(col) => v.extend_from_slice(col.as_slice()),
+            None => v.extend((0..a.nrows()).map(|i| a[(i, j)])),
         }
     }
     v

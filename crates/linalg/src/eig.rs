@@ -469,8 +469,40 @@ fn hessenberg(h: &mut [f64], n: usize, ilo: usize, ihi: usize, v: &mut [f64], w:
         h[k + 1 + col] = beta;
         let u = &v[k + 1..=ihi];
 
-        // From the left: rows k+1..=ihi, columns k+1..=ihi.
-        for j in k + 1..=ihi {
+        // From the left: rows k+1..=ihi, columns k+1..=ihi. From order 16 on, four
+        // columns at a time: their dot products with u are independent chains of
+        // additions, each in the order (and with the bits) of the one-column loop.
+        let rows = k + 1..=ihi;
+        let mut j = k + 1;
+        if n >= 16 {
+            let zero: f64 = core::iter::empty::<f64>().sum();
+            while j + 3 <= ihi {
+                let block = &mut h[j * n..(j + 4) * n];
+                let (c0, rest) = block.split_at_mut(n);
+                let (c1, rest) = rest.split_at_mut(n);
+                let (c2, c3) = rest.split_at_mut(n);
+                let cols = [
+                    &mut c0[rows.clone()],
+                    &mut c1[rows.clone()],
+                    &mut c2[rows.clone()],
+                    &mut c3[rows.clone()],
+                ];
+                let mut s = [zero; 4];
+                for (r, y) in u.iter().enumerate() {
+                    for (sc, col) in s.iter_mut().zip(&cols) {
+                        *sc += col[r] * y;
+                    }
+                }
+                for (sc, col) in s.into_iter().zip(cols) {
+                    let sc = sc * tau;
+                    for (x, y) in col.iter_mut().zip(u) {
+                        *x -= sc * y;
+                    }
+                }
+                j += 4;
+            }
+        }
+        for j in j..=ihi {
             let cj = &mut h[k + 1 + j * n..=ihi + j * n];
             let s: f64 = cj.iter().zip(u).map(|(x, y)| x * y).sum::<f64>() * tau;
             for (x, y) in cj.iter_mut().zip(u) {

@@ -48,11 +48,7 @@ pub fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError>
         // Contiguous columns (the usual case) are scanned eight entries at a time without
         // a branch per entry; the first non-finite entry is then located as before.
         if let Some(col) = a.col(j).try_as_col_major() {
-            let col = col.as_slice();
-            if col
-                .chunks(8)
-                .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()))
-            {
+            if crate::dense::all_finite(col.as_slice()) {
                 continue;
             }
         }

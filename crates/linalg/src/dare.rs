@@ -867,7 +867,7 @@ pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
 /// With `compensated`, the residual is evaluated in compensated arithmetic.
 fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f64, LinalgError> {
     let (n, m) = (p.n, p.m);
-    if x.iter().any(|v| !v.is_finite()) {
+    if !dense::all_finite(x) {
         return Ok(f64::INFINITY);
     }
     // XB, R + B'XB.
@@ -906,8 +906,8 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
         gemm_symmetric(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n);
         gemm_symmetric(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, m);
     }
-    let axa = dense::norm_fro(&w.res);
-    let tk = dense::norm_fro(&w.t1);
+    let axa = dense::norm_fro_fast(&w.res);
+    let tk = dense::norm_fro_fast(&w.t1);
     for i in 0..n * n {
         w.res[i] += p.q[i] - x[i] - w.t1[i];
     }
@@ -915,9 +915,9 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
         compensated_residual(&mut w.res, p, x, &w.k);
     }
     dense::symmetrize_in_place(&mut w.res, n);
-    let scale = dense::norm_fro(&p.q) + axa + dense::norm_fro(x) + tk;
+    let scale = dense::norm_fro_fast(&p.q) + axa + dense::norm_fro_fast(x) + tk;
     Ok(if scale > 0.0 {
-        dense::norm_fro(&w.res) / scale
+        dense::norm_fro_fast(&w.res) / scale
     } else {
         0.0
     })

@@ -7,7 +7,6 @@
 //! kernels hand zero-copy views to faer. Nothing here allocates except the large-size
 //! LU path, which owns faer's factorization.
 
-use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// From this order on, products and factorizations go to faer.
@@ -218,8 +217,99 @@ pub(crate) enum Lu {
         lu: Vec<f64>,
         piv: Vec<usize>,
     },
-    /// faer's factorization, for large orders.
-    Large(PartialPivLu<f64>),
+    /// faer's factorization (`lu_in_place`, sequential), for large orders, in buffers this
+    /// value owns: refactoring and solving allocate nothing once they have grown.
+    Large(LargeLu),
+}
+
+/// The buffers of [`Lu::Large`]: `L` (unit lower) and `U` packed in `lu`, the row
+/// permutation and its inverse, and faer's scratch with the number of right-hand sides
+/// it is sized for (in a `RefCell`, so that solving takes `&self`).
+pub(crate) struct LargeLu {
+    n: usize,
+    lu: Vec<f64>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+    scratch: core::cell::RefCell<(faer::dyn_stack::MemBuffer, usize)>,
+}
+
+impl core::fmt::Debug for LargeLu {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("LargeLu")
+            .field("n", &self.n)
+            .finish_non_exhaustive()
+    }
+}
+
+impl LargeLu {
+    fn scratch_req(n: usize, nrhs: usize) -> faer::dyn_stack::StackReq {
+        use faer::linalg::lu::partial_pivoting::{factor, solve};
+        let params = faer::Spec::new(<factor::PartialPivLuParams as faer::Auto<f64>>::auto());
+        factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, params).or(
+            solve::solve_in_place_scratch::<usize, f64>(n, nrhs, Par::Seq),
+        )
+    }
+
+    /// Factors `a` into the buffers (grown when `n` changed); returns the pivot ratio.
+    fn factor(&mut self, a: &[f64], n: usize) -> f64 {
+        use faer::linalg::lu::partial_pivoting::factor;
+        if self.n != n {
+            self.n = n;
+            self.lu.resize(n * n, 0.0);
+            self.fwd.resize(n, 0);
+            self.bwd.resize(n, 0);
+            self.scratch.get_mut().1 = 0;
+        }
+        let (scratch, rhs) = self.scratch.get_mut();
+        if *rhs < n {
+            *scratch = faer::dyn_stack::MemBuffer::new(Self::scratch_req(n, n));
+            *rhs = n;
+        }
+        self.lu.copy_from_slice(&a[..n * n]);
+        let params = faer::Spec::new(<factor::PartialPivLuParams as faer::Auto<f64>>::auto());
+        factor::lu_in_place(
+            MatMut::from_column_major_slice_mut(&mut self.lu, n, n),
+            &mut self.fwd,
+            &mut self.bwd,
+            Par::Seq,
+            faer::dyn_stack::MemStack::new(scratch),
+            params,
+        );
+        end_faer_simd();
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for i in 0..n {
+            let p = self.lu[i + i * n].abs();
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        if hi > 0.0 { lo / hi } else { 0.0 }
+    }
+
+    fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
+        let n = self.n;
+        // Only this method borrows the scratch, and it does not call itself.
+        let mut guard = self.scratch.borrow_mut();
+        let (scratch, rhs) = &mut *guard;
+        if *rhs < nrhs {
+            *scratch = faer::dyn_stack::MemBuffer::new(Self::scratch_req(n, nrhs));
+            *rhs = nrhs;
+        }
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
+        // `fwd` and `bwd` come from `lu_in_place`, so they are inverse permutations.
+        let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, n);
+        // The unit lower solve reads only the strict lower triangle, the upper one only
+        // the upper triangle: the packed factors serve as both.
+        faer::linalg::lu::partial_pivoting::solve::solve_in_place_with_conj(
+            lu,
+            lu,
+            perm,
+            faer::Conj::No,
+            MatMut::from_column_major_slice_mut(b, n, nrhs),
+            Par::Seq,
+            faer::dyn_stack::MemStack::new(scratch),
+        );
+        end_faer_simd();
+    }
 }
 
 impl Lu {
@@ -228,53 +318,60 @@ impl Lu {
     /// Returns the smallest-to-largest pivot ratio with the factors, so callers can
     /// reject numerically singular matrices.
     pub(crate) fn factor(a: &[f64], n: usize) -> (Self, f64) {
-        if n >= FAER_THRESHOLD {
-            let view = MatRef::from_column_major_slice(a, n, n);
-            let lu = view.partial_piv_lu();
-            end_faer_simd();
-            let u = lu.U();
-            let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-            for i in 0..n {
-                let p = u[(i, i)].abs();
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-            let ratio = if hi > 0.0 { lo / hi } else { 0.0 };
-            return (Lu::Large(lu), ratio);
-        }
-        let mut lu = a.to_vec();
-        let mut piv = vec![0usize; n];
-        let ratio = factor_small(&mut lu, &mut piv, n);
-        (Lu::Small { n, lu, piv }, ratio)
+        let mut lu = Lu::Small {
+            n: 0,
+            lu: Vec::new(),
+            piv: Vec::new(),
+        };
+        let ratio = lu.refactor(a, n);
+        (lu, ratio)
     }
 
-    /// Factors `a` again, reusing this value's buffers when both are small (no
-    /// allocation in iterative loops). Returns the pivot ratio as [`Lu::factor`] does.
+    /// Factors `a` again, reusing this value's buffers when the size class (below or from
+    /// [`FAER_THRESHOLD`]) is unchanged (no allocation in iterative loops). Returns the
+    /// pivot ratio as [`Lu::factor`] does.
     pub(crate) fn refactor(&mut self, a: &[f64], n: usize) -> f64 {
-        if let Lu::Small { n: old, lu, piv } = self
-            && n < FAER_THRESHOLD
-        {
-            if *old != n || lu.len() != n * n {
-                lu.resize(n * n, 0.0);
-                piv.resize(n, 0);
-                *old = n;
+        if n >= FAER_THRESHOLD {
+            if !matches!(self, Lu::Large(_)) {
+                *self = Lu::Large(LargeLu {
+                    n: usize::MAX,
+                    lu: Vec::new(),
+                    fwd: Vec::new(),
+                    bwd: Vec::new(),
+                    scratch: core::cell::RefCell::new((
+                        faer::dyn_stack::MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+                        0,
+                    )),
+                });
             }
-            lu.copy_from_slice(&a[..n * n]);
-            return factor_small(lu, piv, n);
+            let Lu::Large(large) = self else {
+                unreachable!("set just above")
+            };
+            return large.factor(a, n);
         }
-        let (lu, ratio) = Lu::factor(a, n);
-        *self = lu;
-        ratio
+        if !matches!(self, Lu::Small { .. }) {
+            *self = Lu::Small {
+                n: 0,
+                lu: Vec::new(),
+                piv: Vec::new(),
+            };
+        }
+        let Lu::Small { n: old, lu, piv } = self else {
+            unreachable!("set just above")
+        };
+        if *old != n || lu.len() != n * n {
+            lu.resize(n * n, 0.0);
+            piv.resize(n, 0);
+            *old = n;
+        }
+        lu.copy_from_slice(&a[..n * n]);
+        factor_small(lu, piv, n)
     }
 
     /// Overwrites the `n x nrhs` matrix `b` with `A^{-1} b`.
     pub(crate) fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
         match self {
-            Lu::Large(lu) => {
-                let n = lu.L().nrows();
-                lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, nrhs));
-                end_faer_simd();
-            }
+            Lu::Large(lu) => lu.solve_in_place(b, nrhs),
             Lu::Small { n, lu, piv } => {
                 fn fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64], nrhs: usize) {
                     solve_core(&lu[..N * N], &piv[..N], b, nrhs, N);

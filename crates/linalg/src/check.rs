@@ -47,10 +47,10 @@ pub fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError>
     for j in 0..a.ncols() {
         // Contiguous columns (the usual case) are scanned eight entries at a time without
         // a branch per entry; the first non-finite entry is then located as before.
-        if let Some(col) = a.col(j).try_as_col_major() {
-            if crate::dense::all_finite(col.as_slice()) {
-                continue;
-            }
+        if let Some(col) = a.col(j).try_as_col_major()
+            && crate::dense::all_finite(col.as_slice())
+        {
+            continue;
         }
         for i in 0..a.nrows() {
             let value = a[(i, j)];

@@ -475,6 +475,7 @@ fn solve_lower(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
             faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
             faer::Par::Seq,
         );
+        dense::end_faer_simd();
     }
 }
 
@@ -488,6 +489,7 @@ fn solve_lower_transpose(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
             faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
             faer::Par::Seq,
         );
+        dense::end_faer_simd();
     }
 }
 
@@ -627,14 +629,12 @@ fn doubling(
                 pivot_ratio: ratio,
             });
         }
-        // [Y1 | Y2] = W^{-1} [A | G].
-        w.rhs[..nn].copy_from_slice(&w.ak);
-        w.rhs[nn..].copy_from_slice(&w.gk);
-        w.lu.solve_in_place(&mut w.rhs, 2 * n);
-        let (y1, y2) = w.rhs.split_at(nn);
-        // G += A Y2 A' (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
-        dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y2, Op::N, n, n, n);
-        gemm_symmetric(&mut w.gk, true, 1.0, &w.t1, Op::N, &w.ak, Op::T, n, n);
+        // Y1 = W^{-1} A. G's update (with Y2 = W^{-1} G) comes after the convergence
+        // tests, so the last step, whose G nobody reads, skips it (a solve with n
+        // right-hand sides and two products, a third of the step).
+        let (y1, y2) = w.rhs.split_at_mut(nn);
+        y1.copy_from_slice(&w.ak);
+        w.lu.solve_in_place(y1, n);
         // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
         // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
@@ -645,7 +645,7 @@ fn doubling(
         if n < FAER_THRESHOLD {
             dense::symmetrize_in_place(&mut w.hk, n);
         }
-        // A = A Y1.
+        // A = A Y1; the old A stays in t1 for G's update.
         dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
         std::mem::swap(&mut w.ak, &mut w.t1);
         let hn = dense::norm1(&w.hk, n, n);
@@ -668,6 +668,14 @@ fn doubling(
             break;
         }
         prev_change = change;
+        if iterations == params.max_iterations {
+            break;
+        }
+        // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
+        y2.copy_from_slice(&w.gk);
+        w.lu.solve_in_place(y2, n);
+        dense::gemm(&mut w.t2, false, 1.0, &w.t1, Op::N, y2, Op::N, n, n, n);
+        gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
     }
     let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
     for i in 0..n {
@@ -759,10 +767,9 @@ impl SpdSolver {
             dense::cholesky(&mut l, a, m).ok()?;
             Some(Self::Small { l, m })
         } else {
-            MatRef::from_column_major_slice(a, m, m)
-                .llt(faer::Side::Lower)
-                .ok()
-                .map(Self::Large)
+            let llt = MatRef::from_column_major_slice(a, m, m).llt(faer::Side::Lower);
+            dense::end_faer_simd();
+            llt.ok().map(Self::Large)
         }
     }
 
@@ -779,6 +786,7 @@ impl SpdSolver {
                     llt,
                     faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
                 );
+                dense::end_faer_simd();
             }
         }
     }
@@ -812,9 +820,11 @@ fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
     if n < FAER_THRESHOLD {
         dense::cholesky(&mut scratch[..n * n], q, n).is_ok()
     } else {
-        MatRef::from_column_major_slice(q, n, n)
+        let definite = MatRef::from_column_major_slice(q, n, n)
             .llt(faer::Side::Lower)
-            .is_ok()
+            .is_ok();
+        dense::end_faer_simd();
+        definite
     }
 }
 
@@ -829,13 +839,25 @@ fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
 #[inline]
 pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
     let norm1 = dense::norm1(a, n, n);
+    // Row sums, each over j = 0, 1, ... as a row-by-row loop would (the same bits), but
+    // accumulated column by column for up to 64 rows at a time: unit stride, and the
+    // rows' additions independent of each other.
+    const ROWS: usize = 64;
     let mut row_sums = 0.0_f64;
-    for i in 0..n {
-        let mut s = 0.0;
+    let mut acc = [0.0_f64; ROWS];
+    for i0 in (0..n).step_by(ROWS) {
+        let len = ROWS.min(n - i0);
+        let acc = &mut acc[..len];
+        acc.fill(0.0);
         for j in 0..n {
-            s += a[i + j * n].abs();
+            let col = &a[i0 + j * n..i0 + j * n + len];
+            for (s, v) in acc.iter_mut().zip(col) {
+                *s += v.abs();
+            }
         }
-        row_sums = row_sums.max(s);
+        for &s in acc.iter() {
+            row_sums = row_sums.max(s);
+        }
     }
     let fro = dense::norm_fro(a);
     (n as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
@@ -845,7 +867,7 @@ pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
 /// With `compensated`, the residual is evaluated in compensated arithmetic.
 fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f64, LinalgError> {
     let (n, m) = (p.n, p.m);
-    if x.iter().any(|v| !v.is_finite()) {
+    if !dense::all_finite(x) {
         return Ok(f64::INFINITY);
     }
     // XB, R + B'XB.
@@ -884,8 +906,8 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
         gemm_symmetric(&mut w.res, false, 1.0, &p.a, Op::T, &w.xa, Op::N, n, n);
         gemm_symmetric(&mut w.t1, false, 1.0, &w.tm, Op::N, &w.k, Op::N, n, m);
     }
-    let axa = dense::norm_fro(&w.res);
-    let tk = dense::norm_fro(&w.t1);
+    let axa = dense::norm_fro_fast(&w.res);
+    let tk = dense::norm_fro_fast(&w.t1);
     for i in 0..n * n {
         w.res[i] += p.q[i] - x[i] - w.t1[i];
     }
@@ -893,9 +915,9 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
         compensated_residual(&mut w.res, p, x, &w.k);
     }
     dense::symmetrize_in_place(&mut w.res, n);
-    let scale = dense::norm_fro(&p.q) + axa + dense::norm_fro(x) + tk;
+    let scale = dense::norm_fro_fast(&p.q) + axa + dense::norm_fro_fast(x) + tk;
     Ok(if scale > 0.0 {
-        dense::norm_fro(&w.res) / scale
+        dense::norm_fro_fast(&w.res) / scale
     } else {
         0.0
     })
@@ -1290,6 +1312,34 @@ mod tests {
             None,
             &DareParams::default(),
         )
+    }
+
+    #[test]
+    fn next_change_bound_gives_the_bits_of_the_row_by_row_loop() {
+        // Reference: the plain row-by-row formula (exact equality), for orders below, at
+        // and above the 64-row blocks of the column-wise accumulation.
+        let plain = |a: &[f64], n: usize| {
+            let mut row_sums = 0.0_f64;
+            for i in 0..n {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += a[i + j * n].abs();
+                }
+                row_sums = row_sums.max(s);
+            }
+            let fro = dense::norm_fro(a);
+            (n as f64).sqrt() * (fro * fro).min(dense::norm1(a, n, n) * row_sums)
+        };
+        for n in [1, 3, 8, 63, 64, 65, 130] {
+            let a: Vec<f64> = (0..n * n)
+                .map(|k| (0.3 + 1.1 * k as f64).sin() * 10f64.powi((k % 5) as i32 - 2))
+                .collect();
+            assert_eq!(
+                next_change_bound(&a, n).to_bits(),
+                plain(&a, n).to_bits(),
+                "n = {n}"
+            );
+        }
     }
 
     #[test]

@@ -7,11 +7,26 @@
 //! kernels hand zero-copy views to faer. Nothing here allocates except the large-size
 //! LU path, which owns faer's factorization.
 
-use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// From this order on, products and factorizations go to faer.
 pub(crate) const FAER_THRESHOLD: usize = 24;
+
+/// Clears the upper halves of the vector registers (`vzeroupper`) after a faer kernel.
+///
+/// Some of faer's AVX-512 matrix-product kernels return with the upper register halves
+/// dirty. This crate's own loops are compiled for the baseline target (SSE2 encoding),
+/// and every such instruction then pays for the dirty state: the Francis QR on the
+/// 64 x 64 closed loop of `dare/random_n64` took 1.26 ms after a faer product against
+/// 0.45 ms without one (the same instructions; best of 200). Call this after every faer
+/// call whose result is then worked on here. A no-op without AVX.
+#[inline]
+pub(crate) fn end_faer_simd() {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = faer::traits::pulp::core_arch::x86::Avx::try_new() {
+        avx._mm256_zeroupper();
+    }
+}
 
 /// Whether an operand is used as stored or transposed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,6 +77,7 @@ pub(crate) fn gemm(
             Accum::Replace
         };
         faer::linalg::matmul::matmul(cv, beta, av, bv, alpha, Par::Seq);
+        end_faer_simd();
         return;
     }
     if m == n && n == k && gemm_square_fixed(c, accumulate, alpha, a, op_a, b, op_b, n) {
@@ -201,8 +217,99 @@ pub(crate) enum Lu {
         lu: Vec<f64>,
         piv: Vec<usize>,
     },
-    /// faer's factorization, for large orders.
-    Large(PartialPivLu<f64>),
+    /// faer's factorization (`lu_in_place`, sequential), for large orders, in buffers this
+    /// value owns: refactoring and solving allocate nothing once they have grown.
+    Large(LargeLu),
+}
+
+/// The buffers of [`Lu::Large`]: `L` (unit lower) and `U` packed in `lu`, the row
+/// permutation and its inverse, and faer's scratch with the number of right-hand sides
+/// it is sized for (in a `RefCell`, so that solving takes `&self`).
+pub(crate) struct LargeLu {
+    n: usize,
+    lu: Vec<f64>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+    scratch: core::cell::RefCell<(faer::dyn_stack::MemBuffer, usize)>,
+}
+
+impl core::fmt::Debug for LargeLu {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("LargeLu")
+            .field("n", &self.n)
+            .finish_non_exhaustive()
+    }
+}
+
+impl LargeLu {
+    fn scratch_req(n: usize, nrhs: usize) -> faer::dyn_stack::StackReq {
+        use faer::linalg::lu::partial_pivoting::{factor, solve};
+        let params = faer::Spec::new(<factor::PartialPivLuParams as faer::Auto<f64>>::auto());
+        factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, params).or(
+            solve::solve_in_place_scratch::<usize, f64>(n, nrhs, Par::Seq),
+        )
+    }
+
+    /// Factors `a` into the buffers (grown when `n` changed); returns the pivot ratio.
+    fn factor(&mut self, a: &[f64], n: usize) -> f64 {
+        use faer::linalg::lu::partial_pivoting::factor;
+        if self.n != n {
+            self.n = n;
+            self.lu.resize(n * n, 0.0);
+            self.fwd.resize(n, 0);
+            self.bwd.resize(n, 0);
+            self.scratch.get_mut().1 = 0;
+        }
+        let (scratch, rhs) = self.scratch.get_mut();
+        if *rhs < n {
+            *scratch = faer::dyn_stack::MemBuffer::new(Self::scratch_req(n, n));
+            *rhs = n;
+        }
+        self.lu.copy_from_slice(&a[..n * n]);
+        let params = faer::Spec::new(<factor::PartialPivLuParams as faer::Auto<f64>>::auto());
+        factor::lu_in_place(
+            MatMut::from_column_major_slice_mut(&mut self.lu, n, n),
+            &mut self.fwd,
+            &mut self.bwd,
+            Par::Seq,
+            faer::dyn_stack::MemStack::new(scratch),
+            params,
+        );
+        end_faer_simd();
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for i in 0..n {
+            let p = self.lu[i + i * n].abs();
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        if hi > 0.0 { lo / hi } else { 0.0 }
+    }
+
+    fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
+        let n = self.n;
+        // Only this method borrows the scratch, and it does not call itself.
+        let mut guard = self.scratch.borrow_mut();
+        let (scratch, rhs) = &mut *guard;
+        if *rhs < nrhs {
+            *scratch = faer::dyn_stack::MemBuffer::new(Self::scratch_req(n, nrhs));
+            *rhs = nrhs;
+        }
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
+        // `fwd` and `bwd` come from `lu_in_place`, so they are inverse permutations.
+        let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, n);
+        // The unit lower solve reads only the strict lower triangle, the upper one only
+        // the upper triangle: the packed factors serve as both.
+        faer::linalg::lu::partial_pivoting::solve::solve_in_place_with_conj(
+            lu,
+            lu,
+            perm,
+            faer::Conj::No,
+            MatMut::from_column_major_slice_mut(b, n, nrhs),
+            Par::Seq,
+            faer::dyn_stack::MemStack::new(scratch),
+        );
+        end_faer_simd();
+    }
 }
 
 impl Lu {
@@ -211,51 +318,60 @@ impl Lu {
     /// Returns the smallest-to-largest pivot ratio with the factors, so callers can
     /// reject numerically singular matrices.
     pub(crate) fn factor(a: &[f64], n: usize) -> (Self, f64) {
-        if n >= FAER_THRESHOLD {
-            let view = MatRef::from_column_major_slice(a, n, n);
-            let lu = view.partial_piv_lu();
-            let u = lu.U();
-            let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-            for i in 0..n {
-                let p = u[(i, i)].abs();
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-            let ratio = if hi > 0.0 { lo / hi } else { 0.0 };
-            return (Lu::Large(lu), ratio);
-        }
-        let mut lu = a.to_vec();
-        let mut piv = vec![0usize; n];
-        let ratio = factor_small(&mut lu, &mut piv, n);
-        (Lu::Small { n, lu, piv }, ratio)
+        let mut lu = Lu::Small {
+            n: 0,
+            lu: Vec::new(),
+            piv: Vec::new(),
+        };
+        let ratio = lu.refactor(a, n);
+        (lu, ratio)
     }
 
-    /// Factors `a` again, reusing this value's buffers when both are small (no
-    /// allocation in iterative loops). Returns the pivot ratio as [`Lu::factor`] does.
+    /// Factors `a` again, reusing this value's buffers when the size class (below or from
+    /// [`FAER_THRESHOLD`]) is unchanged (no allocation in iterative loops). Returns the
+    /// pivot ratio as [`Lu::factor`] does.
     pub(crate) fn refactor(&mut self, a: &[f64], n: usize) -> f64 {
-        if let Lu::Small { n: old, lu, piv } = self
-            && n < FAER_THRESHOLD
-        {
-            if *old != n || lu.len() != n * n {
-                lu.resize(n * n, 0.0);
-                piv.resize(n, 0);
-                *old = n;
+        if n >= FAER_THRESHOLD {
+            if !matches!(self, Lu::Large(_)) {
+                *self = Lu::Large(LargeLu {
+                    n: usize::MAX,
+                    lu: Vec::new(),
+                    fwd: Vec::new(),
+                    bwd: Vec::new(),
+                    scratch: core::cell::RefCell::new((
+                        faer::dyn_stack::MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+                        0,
+                    )),
+                });
             }
-            lu.copy_from_slice(&a[..n * n]);
-            return factor_small(lu, piv, n);
+            let Lu::Large(large) = self else {
+                unreachable!("set just above")
+            };
+            return large.factor(a, n);
         }
-        let (lu, ratio) = Lu::factor(a, n);
-        *self = lu;
-        ratio
+        if !matches!(self, Lu::Small { .. }) {
+            *self = Lu::Small {
+                n: 0,
+                lu: Vec::new(),
+                piv: Vec::new(),
+            };
+        }
+        let Lu::Small { n: old, lu, piv } = self else {
+            unreachable!("set just above")
+        };
+        if *old != n || lu.len() != n * n {
+            lu.resize(n * n, 0.0);
+            piv.resize(n, 0);
+            *old = n;
+        }
+        lu.copy_from_slice(&a[..n * n]);
+        factor_small(lu, piv, n)
     }
 
     /// Overwrites the `n x nrhs` matrix `b` with `A^{-1} b`.
     pub(crate) fn solve_in_place(&self, b: &mut [f64], nrhs: usize) {
         match self {
-            Lu::Large(lu) => {
-                let n = lu.L().nrows();
-                lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, nrhs));
-            }
+            Lu::Large(lu) => lu.solve_in_place(b, nrhs),
             Lu::Small { n, lu, piv } => {
                 fn fixed<const N: usize>(lu: &[f64], piv: &[usize], b: &mut [f64], nrhs: usize) {
                     solve_core(&lu[..N * N], &piv[..N], b, nrhs, N);
@@ -394,55 +510,162 @@ pub(crate) fn cholesky(l: &mut [f64], a: &[f64], n: usize) -> Result<(), (usize,
 }
 
 /// Overwrites the `n x nrhs` matrix `b` with `L^{-1} b` for lower-triangular `L` (`l`).
+///
+/// Four right-hand sides go through each column of `L` together, each with the operations
+/// (and bits) of its own substitution: one at a time, every step waits for the division
+/// before it, and the `m = 16` solves of `dare/random_n64` took 5 % of its time.
 pub(crate) fn solve_lower_in_place(l: &[f64], n: usize, b: &mut [f64], nrhs: usize) {
-    for c in 0..nrhs {
-        let x = &mut b[c * n..(c + 1) * n];
-        for j in 0..n {
-            x[j] /= l[j + j * n];
-            let xj = x[j];
-            if xj != 0.0 {
-                for i in j + 1..n {
-                    x[i] -= l[i + j * n] * xj;
-                }
+    let step = |x: &mut [f64], j: usize| {
+        x[j] /= l[j + j * n];
+        let xj = x[j];
+        if xj != 0.0 {
+            for (xi, lij) in x[j + 1..].iter_mut().zip(&l[j + 1 + j * n..(j + 1) * n]) {
+                *xi -= lij * xj;
             }
+        }
+    };
+    let b = &mut b[..n * nrhs];
+    let mut blocks = b.chunks_exact_mut(4 * n.max(1));
+    for block in &mut blocks {
+        let mut xs: [&mut [f64]; 4] = split4(block, n);
+        for j in 0..n {
+            for x in xs.iter_mut() {
+                step(x, j);
+            }
+        }
+    }
+    for x in blocks.into_remainder().chunks_exact_mut(n.max(1)) {
+        for j in 0..n {
+            step(x, j);
         }
     }
 }
 
-/// Overwrites the `n x nrhs` matrix `b` with `L^{-T} b` for lower-triangular `L` (`l`).
+/// Overwrites the `n x nrhs` matrix `b` with `L^{-T} b` for lower-triangular `L` (`l`),
+/// four right-hand sides at a time as [`solve_lower_in_place`].
 pub(crate) fn solve_lower_transpose_in_place(l: &[f64], n: usize, b: &mut [f64], nrhs: usize) {
-    for c in 0..nrhs {
-        let x = &mut b[c * n..(c + 1) * n];
+    let step = |x: &mut [f64], j: usize| {
+        let mut s = x[j];
+        for (lij, xi) in l[j + 1 + j * n..(j + 1) * n].iter().zip(&x[j + 1..]) {
+            s -= lij * xi;
+        }
+        x[j] = s / l[j + j * n];
+    };
+    let b = &mut b[..n * nrhs];
+    let mut blocks = b.chunks_exact_mut(4 * n.max(1));
+    for block in &mut blocks {
+        let mut xs: [&mut [f64]; 4] = split4(block, n);
         for j in (0..n).rev() {
-            let mut s = x[j];
-            for i in j + 1..n {
-                s -= l[i + j * n] * x[i];
+            for x in xs.iter_mut() {
+                step(x, j);
             }
-            x[j] = s / l[j + j * n];
         }
     }
+    for x in blocks.into_remainder().chunks_exact_mut(n.max(1)) {
+        for j in (0..n).rev() {
+            step(x, j);
+        }
+    }
+}
+
+/// The four consecutive length-`n` columns of `block` (`4 n` long).
+fn split4(block: &mut [f64], n: usize) -> [&mut [f64]; 4] {
+    let (x0, rest) = block.split_at_mut(n);
+    let (x1, rest) = rest.split_at_mut(n);
+    let (x2, x3) = rest.split_at_mut(n);
+    [x0, x1, x2, x3]
 }
 
 /// Matrix 1-norm (largest absolute column sum).
+///
+/// Four columns are summed side by side, each from its first row down as a plain loop
+/// would (so the same bits): one column at a time, every addition waits for the one
+/// before, which made the norms of the doubling loop a tenth of `dare/random_n64`.
 pub(crate) fn norm1(a: &[f64], rows: usize, cols: usize) -> f64 {
-    (0..cols)
-        .map(|j| {
-            a[j * rows..(j + 1) * rows]
-                .iter()
-                .map(|v| v.abs())
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max)
+    const LANES: usize = 4;
+    let a = &a[..rows * cols];
+    let mut best = 0.0_f64;
+    let mut blocks = a.chunks_exact(LANES * rows.max(1));
+    for block in &mut blocks {
+        let (c0, rest) = block.split_at(rows);
+        let (c1, rest) = rest.split_at(rows);
+        let (c2, c3) = rest.split_at(rows);
+        let mut s = [0.0_f64; LANES];
+        for i in 0..rows {
+            s[0] += c0[i].abs();
+            s[1] += c1[i].abs();
+            s[2] += c2[i].abs();
+            s[3] += c3[i].abs();
+        }
+        for v in s {
+            best = best.max(v);
+        }
+    }
+    for col in blocks.remainder().chunks_exact(rows.max(1)) {
+        best = best.max(col.iter().map(|v| v.abs()).sum::<f64>());
+    }
+    best
+}
+
+/// Largest absolute entry (`0.0` for an empty slice), over four interleaved lanes: the
+/// maximum does not depend on the order, so the lanes give the bits of a plain loop
+/// without its chain of dependent comparisons. NaN entries are skipped, as by `f64::max`.
+pub(crate) fn max_abs(a: &[f64]) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let mut chunks = a.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            m[k] = m[k].max(c[k].abs());
+        }
+    }
+    let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
+    for v in chunks.remainder() {
+        best = best.max(v.abs());
+    }
+    best
 }
 
 /// Frobenius norm, scaled to avoid overflow.
 pub(crate) fn norm_fro(a: &[f64]) -> f64 {
-    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = max_abs(a);
     if scale == 0.0 || !scale.is_finite() {
         return scale;
     }
     let s: f64 = a.iter().map(|v| (v / scale) * (v / scale)).sum();
     scale * s.sqrt()
+}
+
+/// Whether every entry is finite: eight entries at a time without a branch per entry.
+pub(crate) fn all_finite(a: &[f64]) -> bool {
+    a.chunks(8)
+        .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()))
+}
+
+/// Frobenius norm as a plain sum of squares over four lanes when that sum neither
+/// overflows nor comes near the underflow range (each square is then exact to rounding and
+/// no scaling is needed), else [`norm_fro`]. Both are exact to the rounding of their sums
+/// (at worst `len * eps` relative, typically a few ulps, in a different order): the
+/// relative residuals of `dare/random_n16..n256` moved by 1e-15 to 3e-14 of their value.
+/// For `len = 4096` it takes about a quarter of the time of [`norm_fro`], which divides
+/// every entry by the scale and sums in one chain (a third of `dare`'s residual
+/// evaluation at order 64).
+pub(crate) fn norm_fro_fast(a: &[f64]) -> f64 {
+    let mut s = [0.0_f64; 4];
+    let mut chunks = a.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            s[k] += c[k] * c[k];
+        }
+    }
+    let mut sum = (s[0] + s[1]) + (s[2] + s[3]);
+    for v in chunks.remainder() {
+        sum += v * v;
+    }
+    if sum.is_finite() && sum >= 1e-280 {
+        sum.sqrt()
+    } else {
+        norm_fro(a)
+    }
 }
 
 /// Replaces a square matrix by its symmetric part `(a + a') / 2`.
@@ -460,8 +683,9 @@ pub(crate) fn symmetrize_in_place(a: &mut [f64], n: usize) {
 pub(crate) fn to_vec(a: MatRef<'_, f64>) -> Vec<f64> {
     let mut v = Vec::with_capacity(a.nrows() * a.ncols());
     for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            v.push(a[(i, j)]);
+        match a.col(j).try_as_col_major() {
+            Some(col) => v.extend_from_slice(col.as_slice()),
+            None => v.extend((0..a.nrows()).map(|i| a[(i, j)])),
         }
     }
     v
@@ -587,5 +811,114 @@ mod tests {
         assert_eq!(norm1(&a, 2, 2), 7.0);
         assert!((norm_fro(&a) - 30.0_f64.sqrt()).abs() < 1e-15);
         assert_eq!(norm_fro(&[0.0, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn fast_frobenius_norm_agrees_with_the_scaled_one() {
+        // Closed forms: sqrt(30) for [1, -2, 3, 4, 0]; n copies of v give sqrt(n) |v|, also
+        // where the squares overflow or underflow (the scaled fallback). Elsewhere within
+        // 4 ulps of norm_fro on these vectors (each sum is exact to len eps at worst).
+        assert!((norm_fro_fast(&[1.0, -2.0, 3.0, 4.0, 0.0]) - 30.0_f64.sqrt()).abs() < 1e-15);
+        assert_eq!(norm_fro_fast(&[]), 0.0);
+        assert_eq!(norm_fro_fast(&[0.0; 7]), 0.0);
+        for v in [1e200, 1e-200, 3.0] {
+            let got = norm_fro_fast(&[v; 9]);
+            assert!(
+                (got - 3.0 * v).abs() <= 2.0 * f64::EPSILON * 3.0 * v,
+                "{v:e}: {got:e}"
+            );
+        }
+        for len in [1, 5, 64, 4096, 4099] {
+            let a = filled(len, 0.11 * len as f64);
+            let (fast, scaled) = (norm_fro_fast(&a), norm_fro(&a));
+            assert!(
+                (fast - scaled).abs() <= 4.0 * f64::EPSILON * scaled,
+                "{len}"
+            );
+        }
+    }
+
+    #[test]
+    fn blocked_triangular_solves_give_the_bits_of_one_column_at_a_time() {
+        // Reference: the plain substitutions, one right-hand side after the other (exact
+        // equality), for right-hand-side counts with and without a remainder of four, and
+        // with zeros in the right-hand sides (the skipped updates).
+        for n in [1, 5, 16, 17] {
+            let mut l = filled(n * n, 0.9 + n as f64);
+            for j in 0..n {
+                for i in 0..j {
+                    l[i + j * n] = 0.0;
+                }
+                l[j + j * n] = 2.0 + l[j + j * n].abs();
+            }
+            for nrhs in [1, 3, 4, 9, 64] {
+                let mut b = filled(n * nrhs, 0.2 + nrhs as f64);
+                for k in (0..b.len()).step_by(5) {
+                    b[k] = 0.0;
+                }
+                let (mut lo, mut lo_ref) = (b.clone(), b.clone());
+                solve_lower_in_place(&l, n, &mut lo, nrhs);
+                let (mut lt, mut lt_ref) = (b.clone(), b);
+                solve_lower_transpose_in_place(&l, n, &mut lt, nrhs);
+                for c in 0..nrhs {
+                    let x = &mut lo_ref[c * n..(c + 1) * n];
+                    for j in 0..n {
+                        x[j] /= l[j + j * n];
+                        let xj = x[j];
+                        if xj != 0.0 {
+                            for i in j + 1..n {
+                                x[i] -= l[i + j * n] * xj;
+                            }
+                        }
+                    }
+                    let x = &mut lt_ref[c * n..(c + 1) * n];
+                    for j in (0..n).rev() {
+                        let mut s = x[j];
+                        for i in j + 1..n {
+                            s -= l[i + j * n] * x[i];
+                        }
+                        x[j] = s / l[j + j * n];
+                    }
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&lo), bits(&lo_ref), "n = {n}, nrhs = {nrhs}");
+                assert_eq!(bits(&lt), bits(&lt_ref), "n = {n}, nrhs = {nrhs}");
+            }
+        }
+    }
+
+    #[test]
+    fn interleaved_norms_give_the_bits_of_plain_loops() {
+        // Reference: the column-by-column loops they replace (exact equality), on shapes
+        // with and without a remainder of the four lanes, with NaN and signed zeros.
+        let plain_norm1 = |a: &[f64], rows: usize, cols: usize| {
+            let mut best = 0.0_f64;
+            for j in 0..cols {
+                let s: f64 = a[j * rows..(j + 1) * rows].iter().map(|v| v.abs()).sum();
+                best = best.max(s);
+            }
+            best
+        };
+        let plain_max = |a: &[f64]| a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (rows, cols) in [(0, 3), (1, 1), (3, 5), (7, 4), (64, 64), (65, 66), (16, 9)] {
+            let mut a = filled(rows * cols, 0.37 + rows as f64);
+            for (k, v) in a.iter_mut().enumerate() {
+                *v = (*v * 1e3).sin() * 10f64.powi((k % 7) as i32 - 3);
+            }
+            assert_eq!(
+                norm1(&a, rows, cols).to_bits(),
+                plain_norm1(&a, rows, cols).to_bits()
+            );
+            assert_eq!(max_abs(&a).to_bits(), plain_max(&a).to_bits());
+            if !a.is_empty() {
+                a[rows * cols / 2] = f64::NAN;
+                a[0] = -0.0;
+                assert_eq!(
+                    norm1(&a, rows, cols).to_bits(),
+                    plain_norm1(&a, rows, cols).to_bits()
+                );
+                assert_eq!(max_abs(&a).to_bits(), plain_max(&a).to_bits());
+            }
+        }
     }
 }

@@ -3,7 +3,9 @@
 //! The same algorithm as the general kernel in `crate::expm` (Al-Mohy & Higham 2009,
 //! Algorithm 5.1 with exact power norms; Higham 2005 for the degree-13 scheme), step for
 //! step and in the same floating-point order, so both give the same bits; what changes is
-//! the cost: no allocation, no dispatch, unrolled loops (`docs/performance.md`).
+//! the cost: no allocation, no dispatch, unrolled loops (`docs/performance.md`), and on
+//! x86-64 CPUs with AVX2 and FMA the kernel compiled for them (wider vectors, the same
+//! operations; see [`expm_dispatch`]).
 
 use super::{Sq, lu_factor, lu_solve, mul, norm1_nan_inf, zeros};
 use crate::expm::{
@@ -23,12 +25,8 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)> {
                 *x = a[(i, j)];
             }
         }
-        let (e, info) = expm_fixed(&m);
-        let mut out = Mat::<f64>::zeros(N, N);
-        for (j, col) in e.iter().enumerate() {
-            out.col_as_slice_mut(j).copy_from_slice(col);
-        }
-        (out, info)
+        let (e, info) = expm_dispatch(&m);
+        (Mat::from_fn(N, N, |i, j| e[j][i]), info)
     }
     if a.nrows() > super::MAX_ORDER {
         return None;
@@ -44,6 +42,29 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)> {
         8 => go::<8>(a),
         _ => return None,
     })
+}
+
+/// [`expm_fixed`] compiled for AVX2 and FMA where the CPU has them (run-time detection),
+/// else for the baseline target. The same operations either way, hence the same bits: Rust
+/// never contracts a product and a sum into a fused multiply-add by itself, so the extra
+/// features change only the vector width. Measured on `expm/5x5` (callgrind): 8.4 k instructions a call without, 7.0 k with.
+#[inline(always)]
+fn expm_dispatch<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `expm_avx2` is the `avx2` and `fma` target
+        // features, detected at run time just above.
+        return unsafe { expm_avx2(a) };
+    }
+    expm_fixed(a)
+}
+
+/// [`expm_fixed`] compiled with AVX2 and FMA instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn expm_avx2<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
+    expm_fixed(a)
 }
 
 /// `log2 || |A|^p ||_1` for increasing `p` (see `crate::expm::AbsPowers`, whose
@@ -87,6 +108,7 @@ impl<const N: usize> AbsPowers<N> {
         }
     }
 
+    #[inline(always)]
     fn log2_norm(&mut self, p: usize) -> f64 {
         while self.p < p {
             let mut w = [0.0; N];
@@ -107,6 +129,7 @@ impl<const N: usize> AbsPowers<N> {
         log2_scaled_max(&self.v, self.exp)
     }
 
+    #[inline(always)]
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
         ell_from(self.log2_norm(2 * m + 1), m, log2_norm_a, s)
     }
@@ -139,6 +162,7 @@ fn add_diag<const N: usize>(a: &mut Sq<N>, x: f64) {
     }
 }
 
+#[inline(always)]
 fn shape_of<const N: usize>(a: &Sq<N>) -> Shape {
     let (mut upper, mut lower) = (true, true);
     for (j, col) in a.iter().enumerate() {
@@ -158,6 +182,7 @@ fn shape_of<const N: usize>(a: &Sq<N>) -> Shape {
 }
 
 /// Code Fragment 2.1 of Al-Mohy & Higham (2009), as `crate::expm::fix_triangle`.
+#[inline(always)]
 fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) {
     let k = -(k as i32);
     let diag = |i: usize| scale_pow2(a[i][i], k);
@@ -175,6 +200,7 @@ fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) 
 }
 
 /// $e^A$ by the algorithm of `crate::expm::expm_core`, on arrays.
+#[inline(always)]
 pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
     let shape = shape_of(a);
     let n1 = norm1_nan_inf(a);

@@ -55,19 +55,61 @@ pub(crate) fn dare(
         return None;
     }
     match n {
-        1 => solve::<1>(a, b, q, r, s, m, params),
-        2 => solve::<2>(a, b, q, r, s, m, params),
-        3 => solve::<3>(a, b, q, r, s, m, params),
-        4 => solve::<4>(a, b, q, r, s, m, params),
-        5 => solve::<5>(a, b, q, r, s, m, params),
-        6 => solve::<6>(a, b, q, r, s, m, params),
-        7 => solve::<7>(a, b, q, r, s, m, params),
-        8 => solve::<8>(a, b, q, r, s, m, params),
+        1 => solve_dispatch::<1>(a, b, q, r, s, m, params),
+        2 => solve_dispatch::<2>(a, b, q, r, s, m, params),
+        3 => solve_dispatch::<3>(a, b, q, r, s, m, params),
+        4 => solve_dispatch::<4>(a, b, q, r, s, m, params),
+        5 => solve_dispatch::<5>(a, b, q, r, s, m, params),
+        6 => solve_dispatch::<6>(a, b, q, r, s, m, params),
+        7 => solve_dispatch::<7>(a, b, q, r, s, m, params),
+        8 => solve_dispatch::<8>(a, b, q, r, s, m, params),
         _ => None,
     }
 }
 
+/// [`solve`] compiled for AVX2 and FMA where the CPU has them (run-time detection), else
+/// for the baseline target. The same operations either way, hence the same bits: Rust never
+/// contracts a product and a sum into a fused multiply-add by itself (the compensated
+/// residual's error terms are exact, so its explicit ones give the bits of Dekker's
+/// product, see [`residual_dispatch`]), and the extra features change only the vector
+/// width. Measured on `dare/paper` (callgrind): 56.8 k instructions a call without, 43.4 k
+/// with (with the compensated residual's `dd_mul` a function rather than a closure).
+fn solve_dispatch<const N: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    m: usize,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `solve_avx2` is the `avx2` and `fma` target
+        // features, detected at run time just above.
+        return unsafe { solve_avx2::<N>(a, b, q, r, s, m, params) };
+    }
+    solve::<N>(a, b, q, r, s, m, params)
+}
+
+/// [`solve`] compiled with AVX2 and FMA instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn solve_avx2<const N: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    m: usize,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    solve::<N>(a, b, q, r, s, m, params)
+}
+
 /// Copies a `rows x cols` view into the leading block of an array.
+#[inline(always)]
 fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     let mut out = zeros::<N>();
     for j in 0..x.ncols() {
@@ -78,6 +120,7 @@ fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     out
 }
 
+#[inline(always)]
 fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
     let mut t = zeros::<N>();
     for j in 0..N {
@@ -116,6 +159,7 @@ fn norm1<const N: usize>(a: &Sq<N>) -> f64 {
 /// Frobenius norm: the plain sum of squares when it neither overflows nor comes near the
 /// underflow range (then each square is exact to rounding and no scaling is needed), else
 /// the scaled `dense::norm_fro`.
+#[inline(always)]
 fn norm_fro<const N: usize>(a: &Sq<N>) -> f64 {
     let mut s = 0.0;
     for x in a.as_flattened() {
@@ -140,6 +184,7 @@ fn all_zero<const N: usize>(a: &Sq<N>) -> bool {
 
 /// Cholesky factor of the leading `m x m` block, as `dense::cholesky`; `None` at a pivot
 /// that is not positive.
+#[inline(always)]
 fn cholesky<const N: usize>(a: &Sq<N>, m: usize) -> Option<Sq<N>> {
     let mut l = *a;
     for j in 0..m {
@@ -167,6 +212,7 @@ fn cholesky<const N: usize>(a: &Sq<N>, m: usize) -> Option<Sq<N>> {
 }
 
 /// `x <- L^{-1} x` for the first `cols` columns (leading `m` rows).
+#[inline(always)]
 fn solve_lower<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
     for x in x.iter_mut().take(cols) {
         for j in 0..m {
@@ -180,6 +226,7 @@ fn solve_lower<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) 
 }
 
 /// `x <- L^{-T} x` for the first `cols` columns (leading `m` rows).
+#[inline(always)]
 fn solve_lower_transpose<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
     for x in x.iter_mut().take(cols) {
         for j in (0..m).rev() {
@@ -248,7 +295,7 @@ struct Transformed<const N: usize> {
 
 /// Eliminates $S$; `None` when $R$ is not positive definite or is ill-conditioned (the
 /// general path shifts or reports).
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn transform<const N: usize>(
     a: &Sq<N>,
     b: &Sq<N>,
@@ -291,7 +338,7 @@ fn transform<const N: usize>(
 
 /// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps and
 /// the balancing factor, or `None` for a singular step.
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn doubling<const N: usize>(
     t: &Transformed<N>,
     params: &DareParams,
@@ -451,6 +498,7 @@ struct Data<const N: usize> {
 }
 
 impl<const N: usize> Data<N> {
+    #[inline(always)]
     fn new(
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
@@ -482,6 +530,7 @@ struct Evaluated<const N: usize> {
 /// Gain and relative residual at a candidate `x`, as `crate::dare::evaluate` with the
 /// compensated residual (every order here is below its compensation limit); `None` when
 /// $R + B^T X B$ is not positive definite, an infinite residual for non-finite `x`.
+#[inline(always)]
 fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     let m = d.m;
     let mut finite = true;
@@ -683,6 +732,29 @@ impl<const N: usize> Acc<N> {
     }
 }
 
+/// Columns `j < cols` of `lhs` (`n x rows`) times `rhs` (`rows x cols`), double-double.
+/// A function rather than a closure so that it is compiled with the caller's target
+/// features (a closure in `residual_fma` was not, and called the library `fma`).
+#[inline(always)]
+fn dd_mul<const N: usize, const FMA: bool>(
+    lhs: &[SplitCol<N>; N],
+    rhs: &Sq<N>,
+    cols: usize,
+    rows: usize,
+) -> (Sq<N>, Sq<N>) {
+    let mut hi = zeros::<N>();
+    let mut lo = zeros::<N>();
+    for j in 0..cols {
+        let mut acc = Acc::<N>::new();
+        for l in 0..rows {
+            let (h, t) = split::<FMA>(rhs[j][l]);
+            acc.add_prod::<FMA>(&lhs[l], rhs[j][l], h, t);
+        }
+        (hi[j], lo[j]) = acc.finish();
+    }
+    (hi, lo)
+}
+
 /// The residual at `x` in the gain-stationary form of `crate::dare::compensated_residual`,
 /// $Q + A^T X A - X - T K - K^T T^T + K^T W K$ with $T = A^T X B + S$ and
 /// $W = R + B^T X B$, each entry accurate to about $\varepsilon^2$ of its terms before the
@@ -696,23 +768,9 @@ fn compensated_residual<const N: usize, const FMA: bool>(
     let m = d.m;
     let xs = split_cols::<N, FMA>(x);
     let ats = split_cols::<N, FMA>(&d.at);
-    let dd_mul = |lhs: &[SplitCol<N>; N], rhs: &Sq<N>, cols: usize, rows: usize| {
-        // Columns j < cols of lhs (n x rows) times rhs (rows x cols), double-double.
-        let mut hi = zeros::<N>();
-        let mut lo = zeros::<N>();
-        for j in 0..cols {
-            let mut acc = Acc::<N>::new();
-            for l in 0..rows {
-                let (h, t) = split::<FMA>(rhs[j][l]);
-                acc.add_prod::<FMA>(&lhs[l], rhs[j][l], h, t);
-            }
-            (hi[j], lo[j]) = acc.finish();
-        }
-        (hi, lo)
-    };
     // XA (n x n) and XB (n x m).
-    let (xa_hi, xa_lo) = dd_mul(&xs, &d.a, N, N);
-    let (xb_hi, xb_lo) = dd_mul(&xs, &d.b, m, N);
+    let (xa_hi, xa_lo) = dd_mul::<N, FMA>(&xs, &d.a, N, N);
+    let (xb_hi, xb_lo) = dd_mul::<N, FMA>(&xs, &d.b, m, N);
     // T = A' X B + S (n x m).
     let mut t_hi = zeros::<N>();
     let mut t_lo = zeros::<N>();
@@ -795,7 +853,7 @@ fn compensated_residual<const N: usize, const FMA: bool>(
 
 /// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
 /// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     // X = T X T' + R with T = Ac'.
     let mut t = transpose(ac);
@@ -819,7 +877,7 @@ fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
 }
 
 /// `A - B K`.
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
     let bk = mul_k(&d.b, k, d.m);
     let mut ac = d.a;
@@ -831,6 +889,7 @@ fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
     ac
 }
 
+#[inline(always)]
 fn solve<const N: usize>(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,

@@ -12,6 +12,7 @@ use faer::c64;
 
 /// Eigenvalues of the finite matrix `a` into `out` (cleared first), sorted as by
 /// `crate::eig::eigenvalues`: decreasing modulus, then real part, then imaginary part.
+#[inline(always)]
 pub(crate) fn eigenvalues<const N: usize>(
     a: &Sq<N>,
     out: &mut Vec<c64>,

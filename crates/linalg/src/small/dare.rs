@@ -336,13 +336,14 @@ fn transform<const N: usize>(
     Some(Transformed { a, q, g })
 }
 
-/// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps and
-/// the balancing factor, or `None` for a singular step.
+/// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps, the
+/// balancing factor and whether $\hat Q$ is positive definite, or `None` for a singular
+/// step.
 #[inline(always)]
 fn doubling<const N: usize>(
     t: &Transformed<N>,
     params: &DareParams,
-) -> Option<(Sq<N>, usize, f64)> {
+) -> Option<(Sq<N>, usize, f64, bool)> {
     let qn = norm1(&t.q);
     let gn = norm1(&t.g);
     let c = if qn > 0.0 && gn > 0.0 {
@@ -430,7 +431,7 @@ fn doubling<const N: usize>(
         }
     }
     symmetrize(&mut x);
-    Some((x, iterations, c))
+    Some((x, iterations, c, early_stop))
 }
 
 /// `[Y1 | Y2] <- W^{-1} [Y1 | Y2]` with the factors of `W`, for right-hand sides stored by
@@ -876,6 +877,34 @@ fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     }
 }
 
+/// Relative tolerance of the Smith solves of the Newton steps (as in `crate::dare`: the
+/// correction is tiny next to $X$, six correct digits of it are plenty).
+const SMITH_TOL: f64 = 1e-6;
+
+/// Whether the Newton step just taken, of 1-norm `step` from a residual matrix of 1-norm
+/// `res`, left a correction that can no longer change $X$ (1-norm `x`) beyond its own
+/// rounding, so that the next step (a Smith solve and a compensated residual, about a
+/// tenth of the solve) is skipped.
+///
+/// After the step $X_1 = X_0 + \Delta$ the error of $X_1$ is the Smith solve's truncation,
+/// at most `SMITH_TOL` $\|\Delta\|$, plus Newton's quadratic term
+/// $\mathcal S^{-1}(\Delta\, B W^{-1} B^T \Delta)$ (Hewer 1971; $\mathcal S$ the Stein
+/// operator $Y \mapsto Y - A_c^T Y A_c$). With $\hat Q \succ 0$, $X \succeq 0$, so
+/// $B W^{-1} B^T \preceq B R^{-1} B^T = G$ and $\|B W^{-1} B^T\|_2 \le \|G\|_1$
+/// (`g_bound`); $\|\mathcal S^{-1}\|$ is estimated by the step just solved,
+/// $\|\Delta\|_1 / \|\mathcal R(X_0)\|_1$. When the sum is below a quarter ulp of $X$
+/// the next correction is the rounding of $X_1$ itself: adding it moves entries by an ulp
+/// at most, which is what the general path's next step does (on the DAREX and random
+/// tests it never lowered the residual).
+#[inline(always)]
+fn newton_converged(step: f64, res: f64, g_bound: f64, x: f64) -> bool {
+    if !(res > 0.0) {
+        return false;
+    }
+    let quadratic = (step / res) * g_bound * step * step;
+    SMITH_TOL * step + quadratic <= 0.25 * f64::EPSILON * x
+}
+
 /// `A - B K`.
 #[inline(always)]
 fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
@@ -901,7 +930,14 @@ fn solve<const N: usize>(
 ) -> Option<DareSolution> {
     let d = Data::new(a, b, q, r, s, m);
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
-    let (mut x, iterations, scaling) = doubling(&t, params)?;
+    let (mut x, iterations, scaling, q_definite) = doubling(&t, params)?;
+    // ||G||_1 bounds the curvature of the Riccati map when Q_hat is positive definite
+    // (see `newton_converged`); infinite otherwise, which disables that stop.
+    let g_bound = if q_definite {
+        norm1(&t.g)
+    } else {
+        f64::INFINITY
+    };
     let mut best = evaluate(&d, &x)?;
     let mut residual = best.residual;
     let mut refinement_steps = 0;
@@ -909,8 +945,10 @@ fn solve<const N: usize>(
         for _ in 0..params.max_refinement_steps {
             let ac = closed_loop(&d, &best.k);
             let mut delta = best.res;
-            smith_transposed(&mut delta, &ac, 1e-6);
-            if norm1(&delta) <= 0.25 * f64::EPSILON * norm1(&x) {
+            let res_norm = norm1(&delta);
+            smith_transposed(&mut delta, &ac, SMITH_TOL);
+            let step_norm = norm1(&delta);
+            if step_norm <= 0.25 * f64::EPSILON * norm1(&x) {
                 break;
             }
             let mut candidate = zeros::<N>();
@@ -930,7 +968,9 @@ fn solve<const N: usize>(
             residual = next.residual;
             best = next;
             refinement_steps += 1;
-            if residual <= params.refine_above {
+            if residual <= params.refine_above
+                || newton_converged(step_norm, res_norm, g_bound, norm1(&x))
+            {
                 break;
             }
         }

@@ -148,15 +148,13 @@ pub fn expm_with_info(a: MatRef<'_, f64>) -> Result<ExpmOutput, LinalgError> {
     // Orders up to 8: the same algorithm on stack arrays (no allocation but the result).
     if let Some((value, info)) = small::expm::expm(a) {
         for j in 0..n {
-            for i in 0..n {
-                if !value[(i, j)].is_finite() {
-                    return Err(LinalgError::NonFinite {
-                        name: "expm(a)",
-                        row: i,
-                        col: j,
-                        value: value[(i, j)],
-                    });
-                }
+            if let Some(i) = value.col_as_slice(j).iter().position(|v| !v.is_finite()) {
+                return Err(LinalgError::NonFinite {
+                    name: "expm(a)",
+                    row: i,
+                    col: j,
+                    value: value[(i, j)],
+                });
             }
         }
         return Ok(ExpmOutput { value, info });

@@ -51,9 +51,6 @@ pub(crate) fn dare(
     {
         return None;
     }
-    if check::symmetric("q", q).is_err() || check::symmetric("r", r).is_err() {
-        return None;
-    }
     match n {
         1 => solve_dispatch::<1>(a, b, q, r, s, m, params),
         2 => solve_dispatch::<2>(a, b, q, r, s, m, params),
@@ -129,6 +126,27 @@ fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
         }
     }
     t
+}
+
+/// Whether the leading `k x k` block of `a` (finite) passes the test of `check::symmetric`:
+/// no `|a_ij - a_ji|` above `100 k eps max |a_ij|` (the same operations, so the same
+/// verdict, without the view indexing).
+#[inline(always)]
+fn symmetric_block<const N: usize>(a: &Sq<N>, k: usize) -> bool {
+    let mut scale = 0.0_f64;
+    for col in a.iter().take(k) {
+        for x in col.iter().take(k) {
+            scale = scale.max(x.abs());
+        }
+    }
+    let tol = 100.0 * k as f64 * f64::EPSILON * scale;
+    let mut worst = 0.0_f64;
+    for j in 0..k {
+        for i in j + 1..k {
+            worst = worst.max((a[j][i] - a[i][j]).abs());
+        }
+    }
+    !(worst > tol)
 }
 
 /// `(a + a') / 2` in place, as `dense::symmetrize_in_place`.
@@ -929,6 +947,10 @@ fn solve<const N: usize>(
     params: &DareParams,
 ) -> Option<DareSolution> {
     let d = Data::new(a, b, q, r, s, m);
+    // `check::symmetric` on the arrays: on failure the general path reports it.
+    if !symmetric_block(&d.q, N) || !symmetric_block(&d.r, m) {
+        return None;
+    }
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
     let (mut x, iterations, scaling, q_definite) = doubling(&t, params)?;
     // ||G||_1 bounds the curvature of the Riccati map when Q_hat is positive definite

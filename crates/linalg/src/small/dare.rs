@@ -5,6 +5,15 @@
 //! residual, then the same verification), with every matrix an `N x N` array: `n x m`,
 //! `m x n` and `m x m` blocks (`m <= n`) sit in the leading rows and columns of one,
 //! padded with zeros. Nothing allocates but the returned matrices and eigenvalue vector.
+//! On x86-64 CPUs with AVX2 and FMA the whole solver runs compiled for them (the same
+//! operations, see [`solve_dispatch`]).
+//!
+//! One difference in the refinement: the Newton loop also stops after a step whose
+//! predicted remainder (Smith truncation plus Newton's quadratic term, see
+//! [`newton_converged`]) is below a quarter ulp of $X$, where the general path takes one
+//! more Smith solve and compensated residual only to find a correction of $X$'s own
+//! rounding (on every test problem it then rejected that candidate, so both return the
+//! same $X$; the test `newton_stop_only_skips_work_that_would_be_discarded` checks it).
 //!
 //! Only the common case runs here: $R$ positive definite and well conditioned (no shift)
 //! and a solution that passes every check. Anything else (singular or ill-conditioned
@@ -990,8 +999,12 @@ fn solve<const N: usize>(
             residual = next.residual;
             best = next;
             refinement_steps += 1;
+            #[cfg(test)]
+            let stop_allowed = !tests::NO_NEWTON_STOP.with(std::cell::Cell::get);
+            #[cfg(not(test))]
+            let stop_allowed = true;
             if residual <= params.refine_above
-                || newton_converged(step_norm, res_norm, g_bound, norm1(&x))
+                || (stop_allowed && newton_converged(step_norm, res_norm, g_bound, norm1(&x)))
             {
                 break;
             }
@@ -1041,6 +1054,8 @@ pub(crate) mod tests {
     thread_local! {
         /// Set by the tests to send [`crate::dare`] down the general path.
         pub(crate) static GENERAL_ONLY: Cell<bool> = const { Cell::new(false) };
+        /// Set by the tests to run the Newton loop without the `newton_converged` stop.
+        pub(crate) static NO_NEWTON_STOP: Cell<bool> = const { Cell::new(false) };
     }
 
     type Data4 = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Option<Mat<f64>>);
@@ -1207,6 +1222,95 @@ pub(crate) mod tests {
         }
         assert!(names.contains(&"cross_term_3x3"), "{names:?}");
         assert!(names.len() >= 20, "{names:?}");
+    }
+
+    /// The small path with and without the `newton_converged` stop.
+    fn with_and_without_stop(d: &Data4) -> (DareSolution, DareSolution) {
+        let go = || {
+            dare(
+                d.0.as_ref(),
+                d.1.as_ref(),
+                d.2.as_ref(),
+                d.3.as_ref(),
+                d.4.as_ref().map(|s| s.as_ref()),
+                &DareParams::default(),
+            )
+        };
+        let with = go();
+        NO_NEWTON_STOP.with(|g| g.set(true));
+        let without = go();
+        NO_NEWTON_STOP.with(|g| g.set(false));
+        (with.unwrap(), without.unwrap())
+    }
+
+    #[test]
+    fn newton_stop_only_skips_work_that_would_be_discarded() {
+        // Where the stop fires, the loop without it takes one more Newton step whose
+        // candidate it rejects (or which moves X by its own rounding): the same X, K and
+        // residual, bit for bit, on the fixtures and on random systems of every order
+        // (tolerance: none). The stop must fire on the paper's LQR problem.
+        let text = include_str!("../../tests/fixtures/dare_cases.json");
+        let v: Value = serde_json::from_str(text).unwrap();
+        let mut cases: Vec<(String, Data4)> = Vec::new();
+        for c in v["cases"].as_array().unwrap() {
+            let d: Data4 = (
+                mat(&c["a"]),
+                mat(&c["b"]),
+                mat(&c["q"]),
+                mat(&c["r"]),
+                (!c["s"].is_null()).then(|| mat(&c["s"])),
+            );
+            cases.push((c["name"].as_str().unwrap().to_string(), d));
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut draw = move || -> f64 { StandardNormal.sample(&mut rng) };
+        for n in 1..=super::super::MAX_ORDER {
+            let m = n.div_ceil(2);
+            let a = Mat::from_fn(n, n, |_, _| 1.1 / (n as f64).sqrt() * draw());
+            let b = Mat::from_fn(n, m, |_, _| draw());
+            let cq = Mat::from_fn(n, n, |_, _| draw());
+            let q = &cq * cq.transpose() + Mat::<f64>::identity(n, n);
+            let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+            cases.push((
+                format!("random n = {n}"),
+                (a, b, q, Mat::identity(m, m), None),
+            ));
+        }
+        let mut fired = Vec::new();
+        for (name, d) in &cases {
+            if !served(d) {
+                continue;
+            }
+            let (with, without) = with_and_without_stop(d);
+            assert_eq!(with.x, without.x, "{name}");
+            assert_eq!(with.k, without.k, "{name}");
+            assert_eq!(
+                with.residual.to_bits(),
+                without.residual.to_bits(),
+                "{name}"
+            );
+            assert_eq!(with.info.iterations, without.info.iterations, "{name}");
+            if with.info.refinement_steps == 1 && without.info.refinement_steps == 1 {
+                fired.push(name.clone());
+            }
+        }
+        assert!(fired.iter().any(|n| n == "paper_lqr"), "{fired:?}");
+    }
+
+    #[test]
+    fn newton_converged_weighs_the_smith_tail_and_the_quadratic_term() {
+        let eps = f64::EPSILON;
+        // A step of 1e-15 |X| with a unit Stein estimate and ||G|| = 1: both terms tiny.
+        assert!(newton_converged(1e-15, 1e-15, 1.0, 1.0));
+        // A step of 1e-9 |X|: the Smith tail alone (1e-15) exceeds a quarter ulp.
+        assert!(!newton_converged(1e-9, 1e-9, 1.0, 1.0));
+        // A step of 1e-12 |X| with a Stein estimate of 1e6 and ||G|| = 1e2: the quadratic
+        // term 1e6 * 1e2 * 1e-24 = 1e-16 exceeds a quarter ulp (5.6e-17).
+        assert!(!newton_converged(1e-12, 1e-18, 1e2, 1.0));
+        assert!(0.25 * eps < 1e-16);
+        // No bound on G (Q_hat not definite) or a zero residual: never.
+        assert!(!newton_converged(1e-17, 1e-17, f64::INFINITY, 1.0));
+        assert!(!newton_converged(0.0, 0.0, 1.0, 1.0));
     }
 
     #[test]

@@ -6,7 +6,10 @@
 //! dispatch is left; the kernels perform the same floating-point operations in the same
 //! order as the slice kernels of `dense`, so both paths round identically where they share
 //! an algorithm (products, LU, solves). Callers dispatch on the runtime order with one
-//! `match` over `1..=MAX_ORDER` and fall back to the general path above it.
+//! `match` over `1..=MAX_ORDER` and fall back to the general path above it. The solvers
+//! built on them (`expm`, `dare`) also dispatch once on the CPU: where AVX2 and FMA are
+//! present they run a copy compiled with those features (wider vectors; Rust never fuses a
+//! product and a sum by itself, so the operations and bits are the same).
 
 pub(crate) mod dare;
 pub(crate) mod eig;

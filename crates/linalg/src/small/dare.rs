@@ -5,6 +5,15 @@
 //! residual, then the same verification), with every matrix an `N x N` array: `n x m`,
 //! `m x n` and `m x m` blocks (`m <= n`) sit in the leading rows and columns of one,
 //! padded with zeros. Nothing allocates but the returned matrices and eigenvalue vector.
+//! On x86-64 CPUs with AVX2 and FMA the whole solver runs compiled for them (the same
+//! operations, see [`solve_dispatch`]).
+//!
+//! One difference in the refinement: the Newton loop also stops after a step whose
+//! predicted remainder (Smith truncation plus Newton's quadratic term, see
+//! [`newton_converged`]) is below a quarter ulp of $X$, where the general path takes one
+//! more Smith solve and compensated residual only to find a correction of $X$'s own
+//! rounding (on every test problem it then rejected that candidate, so both return the
+//! same $X$; the test `newton_stop_only_skips_work_that_would_be_discarded` checks it).
 //!
 //! Only the common case runs here: $R$ positive definite and well conditioned (no shift)
 //! and a solution that passes every check. Anything else (singular or ill-conditioned
@@ -51,23 +60,62 @@ pub(crate) fn dare(
     {
         return None;
     }
-    if check::symmetric("q", q).is_err() || check::symmetric("r", r).is_err() {
-        return None;
-    }
     match n {
-        1 => solve::<1>(a, b, q, r, s, m, params),
-        2 => solve::<2>(a, b, q, r, s, m, params),
-        3 => solve::<3>(a, b, q, r, s, m, params),
-        4 => solve::<4>(a, b, q, r, s, m, params),
-        5 => solve::<5>(a, b, q, r, s, m, params),
-        6 => solve::<6>(a, b, q, r, s, m, params),
-        7 => solve::<7>(a, b, q, r, s, m, params),
-        8 => solve::<8>(a, b, q, r, s, m, params),
+        1 => solve_dispatch::<1>(a, b, q, r, s, m, params),
+        2 => solve_dispatch::<2>(a, b, q, r, s, m, params),
+        3 => solve_dispatch::<3>(a, b, q, r, s, m, params),
+        4 => solve_dispatch::<4>(a, b, q, r, s, m, params),
+        5 => solve_dispatch::<5>(a, b, q, r, s, m, params),
+        6 => solve_dispatch::<6>(a, b, q, r, s, m, params),
+        7 => solve_dispatch::<7>(a, b, q, r, s, m, params),
+        8 => solve_dispatch::<8>(a, b, q, r, s, m, params),
         _ => None,
     }
 }
 
+/// [`solve`] compiled for AVX2 and FMA where the CPU has them (run-time detection), else
+/// for the baseline target. The same operations either way, hence the same bits: Rust never
+/// contracts a product and a sum into a fused multiply-add by itself (the compensated
+/// residual's error terms are exact, so its explicit ones give the bits of Dekker's
+/// product, see [`residual_dispatch`]), and the extra features change only the vector
+/// width. Measured on `dare/paper` (callgrind): 56.8 k instructions a call without, 43.4 k
+/// with (with the compensated residual's `dd_mul` a function rather than a closure).
+fn solve_dispatch<const N: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    m: usize,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `solve_avx2` is the `avx2` and `fma` target
+        // features, detected at run time just above.
+        return unsafe { solve_avx2::<N>(a, b, q, r, s, m, params) };
+    }
+    solve::<N>(a, b, q, r, s, m, params)
+}
+
+/// [`solve`] compiled with AVX2 and FMA instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn solve_avx2<const N: usize>(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    m: usize,
+    params: &DareParams,
+) -> Option<DareSolution> {
+    solve::<N>(a, b, q, r, s, m, params)
+}
+
 /// Copies a `rows x cols` view into the leading block of an array.
+#[inline(always)]
 fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     let mut out = zeros::<N>();
     for j in 0..x.ncols() {
@@ -78,6 +126,7 @@ fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     out
 }
 
+#[inline(always)]
 fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
     let mut t = zeros::<N>();
     for j in 0..N {
@@ -86,6 +135,27 @@ fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
         }
     }
     t
+}
+
+/// Whether the leading `k x k` block of `a` (finite) passes the test of `check::symmetric`:
+/// no `|a_ij - a_ji|` above `100 k eps max |a_ij|` (the same operations, so the same
+/// verdict, without the view indexing).
+#[inline(always)]
+fn symmetric_block<const N: usize>(a: &Sq<N>, k: usize) -> bool {
+    let mut scale = 0.0_f64;
+    for col in a.iter().take(k) {
+        for x in col.iter().take(k) {
+            scale = scale.max(x.abs());
+        }
+    }
+    let tol = 100.0 * k as f64 * f64::EPSILON * scale;
+    let mut worst = 0.0_f64;
+    for j in 0..k {
+        for i in j + 1..k {
+            worst = worst.max((a[j][i] - a[i][j]).abs());
+        }
+    }
+    !(worst > tol)
 }
 
 /// `(a + a') / 2` in place, as `dense::symmetrize_in_place`.
@@ -116,6 +186,7 @@ fn norm1<const N: usize>(a: &Sq<N>) -> f64 {
 /// Frobenius norm: the plain sum of squares when it neither overflows nor comes near the
 /// underflow range (then each square is exact to rounding and no scaling is needed), else
 /// the scaled `dense::norm_fro`.
+#[inline(always)]
 fn norm_fro<const N: usize>(a: &Sq<N>) -> f64 {
     let mut s = 0.0;
     for x in a.as_flattened() {
@@ -140,6 +211,7 @@ fn all_zero<const N: usize>(a: &Sq<N>) -> bool {
 
 /// Cholesky factor of the leading `m x m` block, as `dense::cholesky`; `None` at a pivot
 /// that is not positive.
+#[inline(always)]
 fn cholesky<const N: usize>(a: &Sq<N>, m: usize) -> Option<Sq<N>> {
     let mut l = *a;
     for j in 0..m {
@@ -167,6 +239,7 @@ fn cholesky<const N: usize>(a: &Sq<N>, m: usize) -> Option<Sq<N>> {
 }
 
 /// `x <- L^{-1} x` for the first `cols` columns (leading `m` rows).
+#[inline(always)]
 fn solve_lower<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
     for x in x.iter_mut().take(cols) {
         for j in 0..m {
@@ -180,6 +253,7 @@ fn solve_lower<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) 
 }
 
 /// `x <- L^{-T} x` for the first `cols` columns (leading `m` rows).
+#[inline(always)]
 fn solve_lower_transpose<const N: usize>(l: &Sq<N>, m: usize, x: &mut Sq<N>, cols: usize) {
     for x in x.iter_mut().take(cols) {
         for j in (0..m).rev() {
@@ -248,7 +322,7 @@ struct Transformed<const N: usize> {
 
 /// Eliminates $S$; `None` when $R$ is not positive definite or is ill-conditioned (the
 /// general path shifts or reports).
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn transform<const N: usize>(
     a: &Sq<N>,
     b: &Sq<N>,
@@ -289,13 +363,14 @@ fn transform<const N: usize>(
     Some(Transformed { a, q, g })
 }
 
-/// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps and
-/// the balancing factor, or `None` for a singular step.
-#[inline(never)] // a unit of its own in profiles
+/// Structure-preserving doubling, as `crate::dare::doubling`; returns $X$, the steps, the
+/// balancing factor and whether $\hat Q$ is positive definite, or `None` for a singular
+/// step.
+#[inline(always)]
 fn doubling<const N: usize>(
     t: &Transformed<N>,
     params: &DareParams,
-) -> Option<(Sq<N>, usize, f64)> {
+) -> Option<(Sq<N>, usize, f64, bool)> {
     let qn = norm1(&t.q);
     let gn = norm1(&t.g);
     let c = if qn > 0.0 && gn > 0.0 {
@@ -383,7 +458,7 @@ fn doubling<const N: usize>(
         }
     }
     symmetrize(&mut x);
-    Some((x, iterations, c))
+    Some((x, iterations, c, early_stop))
 }
 
 /// `[Y1 | Y2] <- W^{-1} [Y1 | Y2]` with the factors of `W`, for right-hand sides stored by
@@ -451,6 +526,7 @@ struct Data<const N: usize> {
 }
 
 impl<const N: usize> Data<N> {
+    #[inline(always)]
     fn new(
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
@@ -482,6 +558,7 @@ struct Evaluated<const N: usize> {
 /// Gain and relative residual at a candidate `x`, as `crate::dare::evaluate` with the
 /// compensated residual (every order here is below its compensation limit); `None` when
 /// $R + B^T X B$ is not positive definite, an infinite residual for non-finite `x`.
+#[inline(always)]
 fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     let m = d.m;
     let mut finite = true;
@@ -683,6 +760,29 @@ impl<const N: usize> Acc<N> {
     }
 }
 
+/// Columns `j < cols` of `lhs` (`n x rows`) times `rhs` (`rows x cols`), double-double.
+/// A function rather than a closure so that it is compiled with the caller's target
+/// features (a closure in `residual_fma` was not, and called the library `fma`).
+#[inline(always)]
+fn dd_mul<const N: usize, const FMA: bool>(
+    lhs: &[SplitCol<N>; N],
+    rhs: &Sq<N>,
+    cols: usize,
+    rows: usize,
+) -> (Sq<N>, Sq<N>) {
+    let mut hi = zeros::<N>();
+    let mut lo = zeros::<N>();
+    for j in 0..cols {
+        let mut acc = Acc::<N>::new();
+        for l in 0..rows {
+            let (h, t) = split::<FMA>(rhs[j][l]);
+            acc.add_prod::<FMA>(&lhs[l], rhs[j][l], h, t);
+        }
+        (hi[j], lo[j]) = acc.finish();
+    }
+    (hi, lo)
+}
+
 /// The residual at `x` in the gain-stationary form of `crate::dare::compensated_residual`,
 /// $Q + A^T X A - X - T K - K^T T^T + K^T W K$ with $T = A^T X B + S$ and
 /// $W = R + B^T X B$, each entry accurate to about $\varepsilon^2$ of its terms before the
@@ -696,23 +796,9 @@ fn compensated_residual<const N: usize, const FMA: bool>(
     let m = d.m;
     let xs = split_cols::<N, FMA>(x);
     let ats = split_cols::<N, FMA>(&d.at);
-    let dd_mul = |lhs: &[SplitCol<N>; N], rhs: &Sq<N>, cols: usize, rows: usize| {
-        // Columns j < cols of lhs (n x rows) times rhs (rows x cols), double-double.
-        let mut hi = zeros::<N>();
-        let mut lo = zeros::<N>();
-        for j in 0..cols {
-            let mut acc = Acc::<N>::new();
-            for l in 0..rows {
-                let (h, t) = split::<FMA>(rhs[j][l]);
-                acc.add_prod::<FMA>(&lhs[l], rhs[j][l], h, t);
-            }
-            (hi[j], lo[j]) = acc.finish();
-        }
-        (hi, lo)
-    };
     // XA (n x n) and XB (n x m).
-    let (xa_hi, xa_lo) = dd_mul(&xs, &d.a, N, N);
-    let (xb_hi, xb_lo) = dd_mul(&xs, &d.b, m, N);
+    let (xa_hi, xa_lo) = dd_mul::<N, FMA>(&xs, &d.a, N, N);
+    let (xb_hi, xb_lo) = dd_mul::<N, FMA>(&xs, &d.b, m, N);
     // T = A' X B + S (n x m).
     let mut t_hi = zeros::<N>();
     let mut t_lo = zeros::<N>();
@@ -795,7 +881,7 @@ fn compensated_residual<const N: usize, const FMA: bool>(
 
 /// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
 /// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     // X = T X T' + R with T = Ac'.
     let mut t = transpose(ac);
@@ -818,8 +904,36 @@ fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     }
 }
 
+/// Relative tolerance of the Smith solves of the Newton steps (as in `crate::dare`: the
+/// correction is tiny next to $X$, six correct digits of it are plenty).
+const SMITH_TOL: f64 = 1e-6;
+
+/// Whether the Newton step just taken, of 1-norm `step` from a residual matrix of 1-norm
+/// `res`, left a correction that can no longer change $X$ (1-norm `x`) beyond its own
+/// rounding, so that the next step (a Smith solve and a compensated residual, about a
+/// tenth of the solve) is skipped.
+///
+/// After the step $X_1 = X_0 + \Delta$ the error of $X_1$ is the Smith solve's truncation,
+/// at most `SMITH_TOL` $\|\Delta\|$, plus Newton's quadratic term
+/// $\mathcal S^{-1}(\Delta\, B W^{-1} B^T \Delta)$ (Hewer 1971; $\mathcal S$ the Stein
+/// operator $Y \mapsto Y - A_c^T Y A_c$). With $\hat Q \succ 0$, $X \succeq 0$, so
+/// $B W^{-1} B^T \preceq B R^{-1} B^T = G$ and $\|B W^{-1} B^T\|_2 \le \|G\|_1$
+/// (`g_bound`); $\|\mathcal S^{-1}\|$ is estimated by the step just solved,
+/// $\|\Delta\|_1 / \|\mathcal R(X_0)\|_1$. When the sum is below a quarter ulp of $X$
+/// the next correction is the rounding of $X_1$ itself: adding it moves entries by an ulp
+/// at most, which is what the general path's next step does (on the DAREX and random
+/// tests it never lowered the residual).
+#[inline(always)]
+fn newton_converged(step: f64, res: f64, g_bound: f64, x: f64) -> bool {
+    if !(res > 0.0) {
+        return false;
+    }
+    let quadratic = (step / res) * g_bound * step * step;
+    SMITH_TOL * step + quadratic <= 0.25 * f64::EPSILON * x
+}
+
 /// `A - B K`.
-#[inline(never)] // a unit of its own in profiles
+#[inline(always)]
 fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
     let bk = mul_k(&d.b, k, d.m);
     let mut ac = d.a;
@@ -831,6 +945,7 @@ fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
     ac
 }
 
+#[inline(always)]
 fn solve<const N: usize>(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -841,8 +956,19 @@ fn solve<const N: usize>(
     params: &DareParams,
 ) -> Option<DareSolution> {
     let d = Data::new(a, b, q, r, s, m);
+    // `check::symmetric` on the arrays: on failure the general path reports it.
+    if !symmetric_block(&d.q, N) || !symmetric_block(&d.r, m) {
+        return None;
+    }
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
-    let (mut x, iterations, scaling) = doubling(&t, params)?;
+    let (mut x, iterations, scaling, q_definite) = doubling(&t, params)?;
+    // ||G||_1 bounds the curvature of the Riccati map when Q_hat is positive definite
+    // (see `newton_converged`); infinite otherwise, which disables that stop.
+    let g_bound = if q_definite {
+        norm1(&t.g)
+    } else {
+        f64::INFINITY
+    };
     let mut best = evaluate(&d, &x)?;
     let mut residual = best.residual;
     let mut refinement_steps = 0;
@@ -850,8 +976,10 @@ fn solve<const N: usize>(
         for _ in 0..params.max_refinement_steps {
             let ac = closed_loop(&d, &best.k);
             let mut delta = best.res;
-            smith_transposed(&mut delta, &ac, 1e-6);
-            if norm1(&delta) <= 0.25 * f64::EPSILON * norm1(&x) {
+            let res_norm = norm1(&delta);
+            smith_transposed(&mut delta, &ac, SMITH_TOL);
+            let step_norm = norm1(&delta);
+            if step_norm <= 0.25 * f64::EPSILON * norm1(&x) {
                 break;
             }
             let mut candidate = zeros::<N>();
@@ -871,7 +999,13 @@ fn solve<const N: usize>(
             residual = next.residual;
             best = next;
             refinement_steps += 1;
-            if residual <= params.refine_above {
+            #[cfg(test)]
+            let stop_allowed = !tests::NO_NEWTON_STOP.with(std::cell::Cell::get);
+            #[cfg(not(test))]
+            let stop_allowed = true;
+            if residual <= params.refine_above
+                || (stop_allowed && newton_converged(step_norm, res_norm, g_bound, norm1(&x)))
+            {
                 break;
             }
         }
@@ -920,6 +1054,8 @@ pub(crate) mod tests {
     thread_local! {
         /// Set by the tests to send [`crate::dare`] down the general path.
         pub(crate) static GENERAL_ONLY: Cell<bool> = const { Cell::new(false) };
+        /// Set by the tests to run the Newton loop without the `newton_converged` stop.
+        pub(crate) static NO_NEWTON_STOP: Cell<bool> = const { Cell::new(false) };
     }
 
     type Data4 = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Option<Mat<f64>>);
@@ -1086,6 +1222,95 @@ pub(crate) mod tests {
         }
         assert!(names.contains(&"cross_term_3x3"), "{names:?}");
         assert!(names.len() >= 20, "{names:?}");
+    }
+
+    /// The small path with and without the `newton_converged` stop.
+    fn with_and_without_stop(d: &Data4) -> (DareSolution, DareSolution) {
+        let go = || {
+            dare(
+                d.0.as_ref(),
+                d.1.as_ref(),
+                d.2.as_ref(),
+                d.3.as_ref(),
+                d.4.as_ref().map(|s| s.as_ref()),
+                &DareParams::default(),
+            )
+        };
+        let with = go();
+        NO_NEWTON_STOP.with(|g| g.set(true));
+        let without = go();
+        NO_NEWTON_STOP.with(|g| g.set(false));
+        (with.unwrap(), without.unwrap())
+    }
+
+    #[test]
+    fn newton_stop_only_skips_work_that_would_be_discarded() {
+        // Where the stop fires, the loop without it takes one more Newton step whose
+        // candidate it rejects (or which moves X by its own rounding): the same X, K and
+        // residual, bit for bit, on the fixtures and on random systems of every order
+        // (tolerance: none). The stop must fire on the paper's LQR problem.
+        let text = include_str!("../../tests/fixtures/dare_cases.json");
+        let v: Value = serde_json::from_str(text).unwrap();
+        let mut cases: Vec<(String, Data4)> = Vec::new();
+        for c in v["cases"].as_array().unwrap() {
+            let d: Data4 = (
+                mat(&c["a"]),
+                mat(&c["b"]),
+                mat(&c["q"]),
+                mat(&c["r"]),
+                (!c["s"].is_null()).then(|| mat(&c["s"])),
+            );
+            cases.push((c["name"].as_str().unwrap().to_string(), d));
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut draw = move || -> f64 { StandardNormal.sample(&mut rng) };
+        for n in 1..=super::super::MAX_ORDER {
+            let m = n.div_ceil(2);
+            let a = Mat::from_fn(n, n, |_, _| 1.1 / (n as f64).sqrt() * draw());
+            let b = Mat::from_fn(n, m, |_, _| draw());
+            let cq = Mat::from_fn(n, n, |_, _| draw());
+            let q = &cq * cq.transpose() + Mat::<f64>::identity(n, n);
+            let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+            cases.push((
+                format!("random n = {n}"),
+                (a, b, q, Mat::identity(m, m), None),
+            ));
+        }
+        let mut fired = Vec::new();
+        for (name, d) in &cases {
+            if !served(d) {
+                continue;
+            }
+            let (with, without) = with_and_without_stop(d);
+            assert_eq!(with.x, without.x, "{name}");
+            assert_eq!(with.k, without.k, "{name}");
+            assert_eq!(
+                with.residual.to_bits(),
+                without.residual.to_bits(),
+                "{name}"
+            );
+            assert_eq!(with.info.iterations, without.info.iterations, "{name}");
+            if with.info.refinement_steps == 1 && without.info.refinement_steps == 1 {
+                fired.push(name.clone());
+            }
+        }
+        assert!(fired.iter().any(|n| n == "paper_lqr"), "{fired:?}");
+    }
+
+    #[test]
+    fn newton_converged_weighs_the_smith_tail_and_the_quadratic_term() {
+        let eps = f64::EPSILON;
+        // A step of 1e-15 |X| with a unit Stein estimate and ||G|| = 1: both terms tiny.
+        assert!(newton_converged(1e-15, 1e-15, 1.0, 1.0));
+        // A step of 1e-9 |X|: the Smith tail alone (1e-15) exceeds a quarter ulp.
+        assert!(!newton_converged(1e-9, 1e-9, 1.0, 1.0));
+        // A step of 1e-12 |X| with a Stein estimate of 1e6 and ||G|| = 1e2: the quadratic
+        // term 1e6 * 1e2 * 1e-24 = 1e-16 exceeds a quarter ulp (5.6e-17).
+        assert!(!newton_converged(1e-12, 1e-18, 1e2, 1.0));
+        assert!(0.25 * eps < 1e-16);
+        // No bound on G (Q_hat not definite) or a zero residual: never.
+        assert!(!newton_converged(1e-17, 1e-17, f64::INFINITY, 1.0));
+        assert!(!newton_converged(0.0, 0.0, 1.0, 1.0));
     }
 
     #[test]

@@ -326,6 +326,8 @@ fn faer_gemv(y: &mut [f64], a: &[f64], x: &[f64], alpha: f64) {
         alpha,
         Par::Seq,
     );
+    // The plain loops that follow would pay for faer's dirty upper register halves.
+    lqg_linalg::end_faer_simd();
 }
 
 /// `u = u0 - K x` for any orders (`K` `u.len() x x.len()` row-major).
@@ -350,6 +352,7 @@ pub(crate) fn feedback_law_general(u: &mut [f64], u0: &[f64], k: &[f64], x: &[f6
             -1.0,
             Par::Seq,
         );
+        lqg_linalg::end_faer_simd();
         return;
     }
     for ((ui, &u0i), row) in u.iter_mut().zip(u0).zip(k.chunks_exact(x.len())) {

@@ -15,13 +15,14 @@ pub(crate) const FAER_THRESHOLD: usize = 24;
 /// Clears the upper halves of the vector registers (`vzeroupper`) after a faer kernel.
 ///
 /// Some of faer's AVX-512 matrix-product kernels return with the upper register halves
-/// dirty. This crate's own loops are compiled for the baseline target (SSE2 encoding),
-/// and every such instruction then pays for the dirty state: the Francis QR on the
+/// dirty. Code compiled for the baseline target (SSE2 encoding, as this workspace is)
+/// then pays for the dirty state on every vector instruction: the Francis QR on the
 /// 64 x 64 closed loop of `dare/random_n64` took 1.26 ms after a faer product against
-/// 0.45 ms without one (the same instructions; best of 200). Call this after every faer
-/// call whose result is then worked on here. A no-op without AVX.
+/// 0.45 ms without one (the same instructions; best of 200). Call this after a faer call
+/// whose result plain loops then work on (the other crates of the workspace do, after
+/// their own faer products). A no-op without AVX; safe (pulp's checked intrinsic).
 #[inline]
-pub(crate) fn end_faer_simd() {
+pub fn end_faer_simd() {
     #[cfg(target_arch = "x86_64")]
     if let Some(avx) = faer::traits::pulp::core_arch::x86::Avx::try_new() {
         avx._mm256_zeroupper();

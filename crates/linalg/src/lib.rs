@@ -43,6 +43,7 @@ mod stein;
 pub use dare::{
     DareCondition, DareInfo, DareMethod, DareParams, DareSolution, dare, dare_condition,
 };
+pub use dense::end_faer_simd;
 pub use eig::eigenvalues;
 pub use error::LinalgError;
 pub use expm::{ExpmInfo, ExpmOutput, expm, expm_with_info};

@@ -25,7 +25,9 @@ pub struct Profile {
     pub top: Vec<(String, f64)>,
 }
 
-/// `(id, K1, K2, Monte Carlo runs)` of every profiled benchmark.
+/// `(id, K1, K2, Monte Carlo runs)` of every profiled benchmark. The Monte Carlo runs
+/// 2000 runs under callgrind: enough for its percentiles to take the counting path of the
+/// full study (a sort serves samples under 256 values), 5x fewer than the benchmark.
 pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("expm/5x5", 20, 220, None),
     ("c2d/paper", 20, 220, None),
@@ -36,7 +38,7 @@ pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("dare/random_n64", 1, 2, None),
     ("lqg_step/paper", 1000, 21000, None),
     ("sim/paper_servo_100", 10, 110, None),
-    ("monte_carlo/paper_servo_10000x100", 1, 2, Some(200)),
+    ("monte_carlo/paper_servo_10000x100", 1, 2, Some(2000)),
 ];
 
 /// Goals' benchmarks left out of [`PLAN`], and why (the page says so).

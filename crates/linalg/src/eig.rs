@@ -1131,6 +1131,24 @@ mod tests {
         check(&eig(&scaled), &want, 1e-12);
     }
 
+    /// Our eigenvalues of the seeded random matrices of order `n` against faer's solver:
+    /// 1e-10 |A|_F, and their sum against the trace to 10 n eps |A|_F.
+    fn agrees_with_faer(n: usize, seeds: std::ops::Range<u64>) {
+        for seed in seeds {
+            let a = Stream(1000 * n as u64 + seed).matrix(n);
+            let got = eig(&a);
+            let want: Vec<c64> = a.eigenvalues().unwrap();
+            let norm = fro(&a);
+            check(&got, &want, 1e-10 * norm);
+            let sum: f64 = got.iter().map(|z| z.re).sum();
+            let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
+            assert!(
+                (sum - trace).abs() <= 10.0 * n as f64 * EPS * norm,
+                "n = {n}"
+            );
+        }
+    }
+
     #[test]
     fn random_matrices_agree_with_faer() {
         // faer's solver as an independent implementation. Tolerance: 1e-10 |A|_F (random
@@ -1138,19 +1156,7 @@ mod tests {
         // as a larger gap and is not expected with these seeds). The sum must match the
         // trace to 10 n eps |A|_F.
         for n in 5..=23 {
-            for seed in 0..6 {
-                let a = Stream(1000 * n as u64 + seed).matrix(n);
-                let got = eig(&a);
-                let want: Vec<c64> = a.eigenvalues().unwrap();
-                let norm = fro(&a);
-                check(&got, &want, 1e-10 * norm);
-                let sum: f64 = got.iter().map(|z| z.re).sum();
-                let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
-                assert!(
-                    (sum - trace).abs() <= 10.0 * n as f64 * EPS * norm,
-                    "n = {n}"
-                );
-            }
+            agrees_with_faer(n, 0..6);
         }
     }
 
@@ -1197,19 +1203,7 @@ mod tests {
         // multishift QR) as in `random_matrices_agree_with_faer`, with its tolerances:
         // 1e-10 |A|_F, and the sum against the trace to 10 n eps |A|_F.
         for n in [24, 37, 64, 75, 100, 128, FRANCIS_UP_TO] {
-            for seed in 0..2 {
-                let a = Stream(1000 * n as u64 + seed).matrix(n);
-                let got = eig(&a);
-                let want: Vec<c64> = a.eigenvalues().unwrap();
-                let norm = fro(&a);
-                check(&got, &want, 1e-10 * norm);
-                let sum: f64 = got.iter().map(|z| z.re).sum();
-                let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
-                assert!(
-                    (sum - trace).abs() <= 10.0 * n as f64 * EPS * norm,
-                    "n = {n}"
-                );
-            }
+            agrees_with_faer(n, 0..2);
         }
     }
 

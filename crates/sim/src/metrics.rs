@@ -351,8 +351,8 @@ impl Simulation {
     /// The scalar metrics of a run as numbers (NaN where undefined), in the order of
     /// [`metric_names`](Self::metric_names), appended to `out`: the same values as
     /// [`metric_values`](Self::metric_values) of [`metrics`](Self::metrics), without
-    /// building [`RunMetrics`] (no allocation for orders up to 8 states and 4 inputs once
-    /// `out` has room; what each Monte Carlo run computes).
+    /// building [`RunMetrics`] (no allocation once `out` has room; what each Monte Carlo
+    /// run computes).
     pub fn metric_values_of(&self, traj: &Trajectory, out: &mut Vec<f64>) {
         if let Some(&o) = self.tracked.first() {
             let s = self.servo_scan(traj, o);

@@ -68,3 +68,21 @@ fn run_into_does_not_allocate() {
         assert!(traj.x().iter().all(|v| v.is_finite()));
     }
 }
+
+/// `metric_values_of`, what each Monte Carlo run computes, makes no allocation once its
+/// output has room: the servo (all metrics) and the observer experiment.
+#[test]
+fn metric_values_of_does_not_allocate() {
+    for name in ["paper-servo", "paper-observer"] {
+        let sim = Scenario::builtin(name).unwrap().build().unwrap();
+        let traj = sim.run(3);
+        let mut out = Vec::with_capacity(sim.metric_names().len());
+        let before = allocations();
+        for _ in 0..10 {
+            out.clear();
+            sim.metric_values_of(&traj, &mut out);
+        }
+        assert_eq!(allocations() - before, 0, "{name}");
+        assert_eq!(out.len(), sim.metric_names().len());
+    }
+}

@@ -83,6 +83,27 @@ pub(crate) fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), Contr
     validate::finite(name, a).map_err(input)
 }
 
+/// Checks that the vector argument `name` has length `expected` and finite entries
+/// ([`ControlError::Length`], [`ControlError::NonFinite`] at its first bad entry).
+pub(crate) fn vector(name: &'static str, v: &[f64], expected: usize) -> Result<(), ControlError> {
+    if v.len() != expected {
+        return Err(ControlError::Length {
+            name,
+            expected,
+            found: v.len(),
+        });
+    }
+    match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        Some((row, &value)) => Err(ControlError::NonFinite {
+            name,
+            row,
+            col: 0,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Checks symmetry to within `100 n eps max|a_ij|` (the tolerance of `lqg-linalg`).
 pub(crate) fn symmetric(name: &'static str, a: MatRef<'_, f64>) -> Result<(), ControlError> {
     validate::symmetric(name, a).map_err(input)

@@ -62,26 +62,6 @@ fn step_fixed<O: Observer, const R: usize, const M: usize>(s: &mut Lqg<O>, y: &[
     s.observer.step_feedback(y, &u0, &s.gain, &mut s.u);
 }
 
-/// Checks that the vector argument `name` has length `expected` and finite entries.
-fn check_vector(name: &'static str, v: &[f64], expected: usize) -> Result<(), ControlError> {
-    if v.len() != expected {
-        return Err(ControlError::Length {
-            name,
-            expected,
-            found: v.len(),
-        });
-    }
-    match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        Some((row, &value)) => Err(ControlError::NonFinite {
-            name,
-            row,
-            col: 0,
-            value,
-        }),
-        None => Ok(()),
-    }
-}
-
 /// [`Lqg::step`] for any orders.
 fn step_general<O: Observer>(s: &mut Lqg<O>, y: &[f64], r: &[f64]) {
     let p = s.servo.references();
@@ -214,8 +194,8 @@ impl<O: Observer> Lqg<O> {
     /// the servo map's reference count; [`ControlError::NonFinite`] for a NaN or
     /// infinite entry of either (a NaN measurement would stay in the estimate for good).
     pub fn try_step(&mut self, y: &[f64], r: &[f64]) -> Result<&[f64], ControlError> {
-        check_vector("y", y, self.observer.outputs())?;
-        check_vector("r", r, self.servo.references())?;
+        check::vector("y", y, self.observer.outputs())?;
+        check::vector("r", r, self.servo.references())?;
         Ok(self.step(y, r))
     }
 
@@ -226,7 +206,7 @@ impl<O: Observer> Lqg<O> {
     /// [`ControlError::Length`], [`ControlError::NonFinite`] for `r`.
     pub fn set_reference(&mut self, r: &[f64]) -> Result<(), ControlError> {
         let p = self.servo.references();
-        check_vector("r", r, p)?;
+        check::vector("r", r, p)?;
         for (i, fi) in self.fixed.iter_mut().enumerate() {
             *fi = self.feedforward[i * p..(i + 1) * p]
                 .iter()

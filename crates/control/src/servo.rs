@@ -213,7 +213,7 @@ impl ServoMap {
     /// [`ControlError::Length`] when `r` does not have [`references`](Self::references)
     /// entries, [`ControlError::NonFinite`] for a NaN or infinite entry.
     pub fn target(&self, r: &[f64]) -> Result<ServoTarget, ControlError> {
-        check_reference(r, self.references())?;
+        check::vector("r", r, self.references())?;
         let mut t = ServoTarget {
             x_ref: vec![0.0; self.states],
             u_ref: vec![0.0; self.inputs],
@@ -238,25 +238,6 @@ impl ServoMap {
                 .sum();
         }
     }
-}
-
-fn check_reference(r: &[f64], p: usize) -> Result<(), ControlError> {
-    if r.len() != p {
-        return Err(ControlError::Length {
-            name: "r",
-            expected: p,
-            found: r.len(),
-        });
-    }
-    if let Some((row, &value)) = r.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(ControlError::NonFinite {
-            name: "r",
-            row,
-            col: 0,
-            value,
-        });
-    }
-    Ok(())
 }
 
 /// The servo target for one reference: the equilibrium $(x_{ref}, u_{ref})$ solving

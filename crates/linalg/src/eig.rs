@@ -857,16 +857,17 @@ fn eig_2x2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (c64, c64) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use faer::Mat;
 
     const EPS: f64 = f64::EPSILON;
 
-    /// Seeded SplitMix64 stream of uniform numbers in [-1, 1) (tests only; no dependency).
-    struct Stream(u64);
+    /// Seeded SplitMix64 stream of uniform numbers in [-1, 1) (tests only; no dependency;
+    /// small/eig.rs's tests draw from it too).
+    pub(crate) struct Stream(pub(crate) u64);
     impl Stream {
-        fn next(&mut self) -> f64 {
+        pub(crate) fn next(&mut self) -> f64 {
             self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
             let mut z = self.0;
             z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

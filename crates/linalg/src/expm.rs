@@ -544,7 +544,9 @@ pub(crate) enum Shape {
     Diagonal,
 }
 
-fn shape_of(a: &[f64], n: usize) -> Shape {
+/// Which triangle of `a` (column-major, `n x n`) holds its nonzero entries.
+#[inline]
+pub(crate) fn shape_of(a: &[f64], n: usize) -> Shape {
     let mut upper = true;
     let mut lower = true;
     for j in 0..n {

@@ -178,37 +178,13 @@ fn output_of(c: &[f64], p: usize, i: usize, xk: &[f64]) -> f64 {
 #[inline(always)]
 fn quadratic(w: &[f64], v: &[f64], v0: &[f64]) -> f64 {
     let d = v.len();
-    // The deviations formed once on the stack for the small orders.
-    let mut e8 = [0.0; 8];
-    if d <= e8.len() {
-        let e = &mut e8[..d];
-        for i in 0..d {
-            e[i] = v[i] - v0[i];
-        }
-        return quadratic_of(w, e);
-    }
-    let mut acc = 0.0;
-    for j in 0..d {
-        let mut col = 0.0;
-        for i in 0..d {
-            col += w[i + j * d] * (v[i] - v0[i]);
-        }
-        acc += (v[j] - v0[j]) * col;
-    }
-    acc
-}
-
-/// $e^T W e$ as [`quadratic`] sums it.
-#[inline(always)]
-fn quadratic_of(w: &[f64], e: &[f64]) -> f64 {
-    let d = e.len();
     let mut acc = 0.0;
     for (j, wj) in w[..d * d].chunks_exact(d).enumerate() {
         let mut col = 0.0;
         for i in 0..d {
-            col += wj[i] * e[i];
+            col += wj[i] * (v[i] - v0[i]);
         }
-        acc += e[j] * col;
+        acc += (v[j] - v0[j]) * col;
     }
     acc
 }

@@ -60,6 +60,9 @@ pub(crate) fn dare(
     {
         return None;
     }
+    if check::symmetric("q", q).is_err() || check::symmetric("r", r).is_err() {
+        return None;
+    }
     match n {
         1 => solve_dispatch::<1>(a, b, q, r, s, m, params),
         2 => solve_dispatch::<2>(a, b, q, r, s, m, params),
@@ -135,27 +138,6 @@ fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
         }
     }
     t
-}
-
-/// Whether the leading `k x k` block of `a` (finite) passes the test of `check::symmetric`:
-/// no `|a_ij - a_ji|` above `100 k eps max |a_ij|` (the same operations, so the same
-/// verdict, without the view indexing).
-#[inline(always)]
-fn symmetric_block<const N: usize>(a: &Sq<N>, k: usize) -> bool {
-    let mut scale = 0.0_f64;
-    for col in a.iter().take(k) {
-        for x in col.iter().take(k) {
-            scale = scale.max(x.abs());
-        }
-    }
-    let tol = 100.0 * k as f64 * f64::EPSILON * scale;
-    let mut worst = 0.0_f64;
-    for j in 0..k {
-        for i in j + 1..k {
-            worst = worst.max((a[j][i] - a[i][j]).abs());
-        }
-    }
-    !(worst > tol)
 }
 
 /// `(a + a') / 2` in place, as `dense::symmetrize_in_place`.
@@ -282,7 +264,8 @@ fn mul_tn<const N: usize>(a: &Sq<N>, b: &Sq<N>, k: usize) -> Sq<N> {
     out
 }
 
-/// `a b'` for square `a`, `b`.
+/// `a b'` for square `a`, `b`; equally `a c` for `c` stored by rows (`c[p][j]` is entry
+/// `(p, j)`), which is how the doubling uses it.
 #[inline(always)]
 fn mul_nt<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
     let mut out = zeros::<N>();
@@ -410,7 +393,7 @@ fn doubling<const N: usize>(
         let mut y2 = gk;
         solve_rows(&w, &piv, &mut y1, &mut y2);
         // G += A Y2 A'.
-        let t1 = mul_rows(&ak, &y2);
+        let t1 = mul_nt(&ak, &y2);
         let inc = mul(&t1, &akt);
         for j in 0..N {
             for i in 0..N {
@@ -419,7 +402,7 @@ fn doubling<const N: usize>(
         }
         symmetrize(&mut gk);
         // H += A' H Y1.
-        let t1 = mul_rows(&hk, &y1);
+        let t1 = mul_nt(&hk, &y1);
         let t2 = mul(&akt, &t1);
         for j in 0..N {
             for i in 0..N {
@@ -427,7 +410,7 @@ fn doubling<const N: usize>(
             }
         }
         symmetrize(&mut hk);
-        ak = mul_rows(&ak, &y1);
+        ak = mul_nt(&ak, &y1);
         let hn = norm1(&hk);
         let change = if hn > 0.0 {
             norm1(&t2) / hn
@@ -498,21 +481,6 @@ fn solve_rows<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y1: &mut Sq<N>, y2: 
     }
 }
 
-/// `a b` for `b` stored by rows (`b[p][j]` is entry `(p, j)`), accumulated as [`mul`].
-#[inline(always)]
-fn mul_rows<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
-    let mut out = zeros::<N>();
-    for j in 0..N {
-        for p in 0..N {
-            let s = b[p][j];
-            for i in 0..N {
-                out[j][i] += s * a[p][i];
-            }
-        }
-    }
-    out
-}
-
 /// The problem data as arrays.
 struct Data<const N: usize> {
     m: usize,
@@ -573,7 +541,7 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
         });
     }
     // XB, R + B'XB, its Cholesky factor.
-    let xb = mul_k(x, &d.b, N);
+    let xb = mul(x, &d.b);
     let mut w = d.r;
     for j in 0..m {
         for i in 0..m {
@@ -587,7 +555,7 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     symmetrize(&mut w);
     let l = cholesky(&w, m)?;
     // T = A'XB + S, K = (R + B'XB)^{-1} T'.
-    let mut tm = mul_k(&d.at, &xb, N);
+    let mut tm = mul(&d.at, &xb);
     if let Some(s) = &d.s {
         for j in 0..m {
             for i in 0..N {
@@ -956,10 +924,6 @@ fn solve<const N: usize>(
     params: &DareParams,
 ) -> Option<DareSolution> {
     let d = Data::new(a, b, q, r, s, m);
-    // `check::symmetric` on the arrays: on failure the general path reports it.
-    if !symmetric_block(&d.q, N) || !symmetric_block(&d.r, m) {
-        return None;
-    }
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
     let (mut x, iterations, scaling, q_definite) = doubling(&t, params)?;
     // ||G||_1 bounds the curvature of the Riccati map when Q_hat is positive definite

@@ -33,19 +33,6 @@ mod tests {
     use super::*;
     use faer::Mat;
 
-    /// Seeded SplitMix64 numbers in [-1, 1).
-    fn stream(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
-
     fn check<const N: usize>(a: &Sq<N>, what: &str) {
         let view = Mat::from_fn(N, N, |i, j| a[j][i]);
         let want = crate::eigenvalues(view.as_ref()).unwrap();
@@ -62,7 +49,8 @@ mod tests {
     }
 
     fn all_shapes<const N: usize>(seed: u64) {
-        let mut next = stream(seed);
+        let mut stream = crate::eig::tests::Stream(seed);
+        let mut next = || stream.next();
         for trial in 0..20 {
             let scale = [1e-3, 1.0, 1e3, 1e150][trial % 4];
             let mut a = [[0.0; N]; N];

@@ -10,7 +10,7 @@
 use super::{Sq, lu_factor, lu_solve, mul, norm1_nan_inf, zeros};
 use crate::expm::{
     B3, B5, B7, B9, B13, ExpmInfo, PowerNorms, Shape, THETA, abs_scale_exponent, ell_from,
-    exp_offdiag, keep_in_range, log2_scaled_max, pow2, scale_pow2, squarings_for,
+    exp_offdiag, keep_in_range, log2_scaled_max, pow2, scale_pow2, shape_of, squarings_for,
 };
 use faer::{Mat, MatRef};
 
@@ -162,25 +162,6 @@ fn add_diag<const N: usize>(a: &mut Sq<N>, x: f64) {
     }
 }
 
-#[inline(always)]
-fn shape_of<const N: usize>(a: &Sq<N>) -> Shape {
-    let (mut upper, mut lower) = (true, true);
-    for (j, col) in a.iter().enumerate() {
-        for (i, &x) in col.iter().enumerate() {
-            if x != 0.0 {
-                upper &= i <= j;
-                lower &= i >= j;
-            }
-        }
-    }
-    match (upper, lower) {
-        (true, true) => Shape::Diagonal,
-        (true, false) => Shape::Upper,
-        (false, true) => Shape::Lower,
-        (false, false) => Shape::General,
-    }
-}
-
 /// Code Fragment 2.1 of Al-Mohy & Higham (2009), as `crate::expm::fix_triangle`.
 #[inline(always)]
 fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) {
@@ -202,7 +183,7 @@ fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) 
 /// $e^A$ by the algorithm of `crate::expm::expm_core`, on arrays.
 #[inline(always)]
 pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
-    let shape = shape_of(a);
+    let shape = shape_of(a.as_flattened(), N);
     let n1 = norm1_nan_inf(a);
     let log2_n1 = n1.log2();
     let mut abs_powers = AbsPowers::new(a);

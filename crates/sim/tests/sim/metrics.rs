@@ -236,9 +236,9 @@ fn metric_values_of_a_trajectory_equal_those_of_its_metrics() {
     let servo = Scenario::builtin("paper-servo").unwrap();
     let mut tight = servo.clone();
     tight.metrics.settling_band = 1e-6;
+    // x(0) near f64::MAX overflows in the first step: NaN states from then on.
     let mut diverging = servo.clone();
-    diverging.horizon = 400;
-    diverging.initial_state = vec![1e306, 0.0, -1e306, 0.0];
+    diverging.initial_state = vec![1e308, 1e308, -1e308, 1e308];
     let cases = [
         servo.clone().build().unwrap(),
         tight.build().unwrap(),
@@ -253,6 +253,12 @@ fn metric_values_of_a_trajectory_equal_those_of_its_metrics() {
         let names = sim.metric_names();
         for seed in [1, 7, 12345] {
             let t = sim.run(seed);
+            if c == 4 {
+                assert!(
+                    t.x().iter().any(|v| v.is_nan()),
+                    "the diverging case diverges"
+                );
+            }
             let (mut want, mut got) = (Vec::new(), Vec::new());
             sim.metric_values(&sim.metrics(&t), &mut want);
             sim.metric_values_of(&t, &mut got);

@@ -144,21 +144,12 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
 /// ```
 pub fn expm_with_info(a: MatRef<'_, f64>) -> Result<ExpmOutput, LinalgError> {
     let n = check::square("a", a)?;
-    check::finite("a", a)?;
-    // Orders up to 8: the same algorithm on stack arrays (no allocation but the result).
-    if let Some((value, info)) = small::expm::expm(a) {
-        for j in 0..n {
-            if let Some(i) = value.col_as_slice(j).iter().position(|v| !v.is_finite()) {
-                return Err(LinalgError::NonFinite {
-                    name: "expm(a)",
-                    row: i,
-                    col: j,
-                    value: value[(i, j)],
-                });
-            }
-        }
-        return Ok(ExpmOutput { value, info });
+    // Orders up to 8: the same algorithm on stack arrays (no allocation but the result),
+    // with the same checks.
+    if let Some(out) = small::expm::expm(a) {
+        return out.map(|(value, info)| ExpmOutput { value, info });
     }
+    check::finite("a", a)?;
     let nn = n * n;
     // One allocation for the input copy, the result and the workspace.
     let mut buf = vec![0.0; 2 * nn + work_len(n)];
@@ -239,7 +230,9 @@ pub(crate) const B13: [f64; 14] = [
 ];
 
 /// $1 / |c_{2m+1}| = (2m)!\,(2m+1)! / (m!)^2$, the reciprocal leading coefficient of the
-/// backward error series of r_m (Al-Mohy & Higham 2009, eq. 5.1), for m = 3, 5, 7, 9, 13.
+/// backward error series of r_m (Al-Mohy & Higham 2009, eq. 5.1), for m = 3, 5, 7, 9, 13;
+/// the kernels use its logarithm, [`log2_recip_c`].
+#[cfg(test)]
 pub(crate) fn recip_c(m: usize) -> f64 {
     match m {
         3 => 100800.0,
@@ -247,6 +240,17 @@ pub(crate) fn recip_c(m: usize) -> f64 {
         7 => 4487938430976000.0,
         9 => 5914384781877411840000.0,
         _ => 113250775606021113483283660800000000.0,
+    }
+}
+
+/// `log2(recip_c(m))`, the same values as computing it (tested), without a call to `log2`.
+pub(crate) fn log2_recip_c(m: usize) -> f64 {
+    match m {
+        3 => 16.62113611327464,
+        5 => 33.227772656854164,
+        7 => 51.994974307382165,
+        9 => 72.32471809893495,
+        _ => 116.447004251763,
     }
 }
 
@@ -306,45 +310,68 @@ impl PowerNorms {
             d6: 0.0,
             d8: 0.0,
         };
-        p.refresh();
+        p.d4 = p.d4_now();
+        p.d6 = p.d6_now();
+        p.d8 = p.d8_now();
         p
     }
 
-    /// Recomputes d4, d6, d8 after a norm was added.
-    pub(crate) fn refresh(&mut self) {
-        let root2 = self.n2.sqrt();
-        self.d4 = match self.n4 {
+    /// d4 from the norms formed so far.
+    fn d4_now(&self) -> f64 {
+        match self.n4 {
             Some(n4) => n4.sqrt().sqrt(),
-            None => root2,
+            None => self.n2.sqrt(),
         }
-        .min(self.n1);
-        self.d6 = match (self.n6, self.n4) {
+        .min(self.n1)
+    }
+
+    /// d6 from the norms formed so far.
+    fn d6_now(&self) -> f64 {
+        let root2 = self.n2.sqrt();
+        match (self.n6, self.n4) {
             (Some(n6), _) => n6.sqrt().cbrt(),
             (None, Some(n4)) => root2.min((n4 * self.n2).sqrt().cbrt()),
             (None, None) => root2,
         }
-        .min(self.n1);
-        self.d8 = match (self.n8, self.n6) {
+        .min(self.n1)
+    }
+
+    /// d8 from the norms formed so far and the current d4.
+    fn d8_now(&self) -> f64 {
+        match (self.n8, self.n6) {
             (Some(n8), _) => n8.sqrt().sqrt().sqrt(),
             (None, Some(n6)) => self.d4.min((n6 * self.n2).sqrt().sqrt().sqrt()),
             (None, None) => self.d4,
         }
-        .min(self.n1);
+        .min(self.n1)
     }
 
+    /// Adds ||A^4||: updates the d_k that depend on it (the others keep their values, so
+    /// the result is that of recomputing all three, without the roots that cannot change).
     pub(crate) fn set_n4(&mut self, v: f64) {
         self.n4 = Some(v);
-        self.refresh();
+        self.d4 = self.d4_now();
+        if self.n6.is_none() {
+            self.d6 = self.d6_now();
+        }
+        if self.n8.is_none() {
+            self.d8 = self.d8_now();
+        }
     }
 
+    /// Adds ||A^6|| (see [`PowerNorms::set_n4`]).
     pub(crate) fn set_n6(&mut self, v: f64) {
         self.n6 = Some(v);
-        self.refresh();
+        self.d6 = self.d6_now();
+        if self.n8.is_none() {
+            self.d8 = self.d8_now();
+        }
     }
 
+    /// Adds ||A^8|| (see [`PowerNorms::set_n4`]).
     pub(crate) fn set_n8(&mut self, v: f64) {
         self.n8 = Some(v);
-        self.refresh();
+        self.d8 = self.d8_now();
     }
 
     pub(crate) fn d10(&self) -> f64 {
@@ -388,7 +415,13 @@ pub(crate) fn squarings_for(eta: f64) -> u32 {
 }
 
 /// `log2 || |A|^p ||_1` for increasing `p`, by row-vector products `e' |A|^p` (exact:
-/// `|A|` is nonnegative, so the 1-norm is the largest entry of `e' |A|^p`).
+/// `|A|` is nonnegative, so the 1-norm is the largest entry of `e' |A|^p`), for the
+/// correction ℓ. ℓ needs the power `2m + 1`, but it often shows ℓ = 0 well before: after
+/// `k` products, `|| |A|^{2m+1} || <= || |A|^k ||^q || |A|^r ||` (`2m + 1 = qk + r`), and
+/// once that bound (from upper bounds on the logarithms, see [`log2_upper`]) is below the
+/// limit of [`ell_zero_limit`], ℓ = 0 without the remaining products. The exit never
+/// changes ℓ, only skips work; the products are a serial chain (each needs the last),
+/// the latency that dominates the small orders (`expm/5x5`: 15 products, 5 with the exit).
 #[derive(Debug)]
 struct AbsPowers<'w> {
     /// `|A|`: `(v' |A|)_j` is the dot product of `v` with column `j`.
@@ -404,6 +437,9 @@ struct AbsPowers<'w> {
     /// near `f64::MAX`; each power adds `a_exp` to `exp`.
     a_scale: f64,
     a_exp: i32,
+    /// `log2_upper[k]`: an upper bound on `log2 || |A|^k ||_1` for `1 <= k <= p`
+    /// (`log2_upper[0] = 0`).
+    log2_upper: [f64; MAX_ABS_POWER + 1],
 }
 
 impl<'w> AbsPowers<'w> {
@@ -420,39 +456,48 @@ impl<'w> AbsPowers<'w> {
             exp: 0,
             a_scale: scale_pow2(1.0, -a_exp),
             a_exp,
+            log2_upper: [0.0; MAX_ABS_POWER + 1],
         }
     }
 
-    /// `log2 || |A|^p ||_1` (`-inf` if the power is zero); `p` must not decrease.
-    fn log2_norm(&mut self, p: usize) -> f64 {
+    /// One more power, `v <- v' |A|`; `false` if the power is zero.
+    fn step(&mut self) -> bool {
         let n = self.n;
-        while self.p < p {
-            let mut big = 0.0_f64;
-            for (wj, col) in self.w.iter_mut().zip(self.abs_a.chunks_exact(n)) {
-                let s: f64 = col
-                    .iter()
-                    .zip(self.v.iter())
-                    .map(|(x, y)| (x * self.a_scale) * y)
-                    .sum();
-                *wj = s;
-                big = big.max(s);
-            }
-            std::mem::swap(&mut self.v, &mut self.w);
-            self.p += 1;
-            self.exp += self.a_exp;
-            if big == 0.0 {
-                return f64::NEG_INFINITY;
-            }
-            keep_in_range(self.v, &mut self.exp, big);
+        let mut big = 0.0_f64;
+        for (wj, col) in self.w.iter_mut().zip(self.abs_a.chunks_exact(n)) {
+            let s: f64 = col
+                .iter()
+                .zip(self.v.iter())
+                .map(|(x, y)| (x * self.a_scale) * y)
+                .sum();
+            *wj = s;
+            big = big.max(s);
         }
-        log2_scaled_max(self.v, self.exp)
+        std::mem::swap(&mut self.v, &mut self.w);
+        self.p += 1;
+        self.exp += self.a_exp;
+        if big == 0.0 {
+            return false;
+        }
+        self.log2_upper[self.p] = log2_upper(big, self.exp);
+        keep_in_range(self.v, &mut self.exp, big);
+        true
     }
 
     /// The correction ℓ(2^{-s} A, m) of Al-Mohy & Higham (2009), eq. 5.4: extra squarings
-    /// needed because |A| is far from normal.
+    /// needed because |A| is far from normal. `m` must not decrease between calls.
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
         let p = 2 * m + 1;
-        ell_from(self.log2_norm(p), m, log2_norm_a, s)
+        let limit = ell_zero_limit(m, log2_norm_a, s);
+        while self.p < p {
+            if self.p > 0 && power_bound(&self.log2_upper, self.p, p) <= limit {
+                return 0;
+            }
+            if !self.step() {
+                return 0;
+            }
+        }
+        ell_from(log2_scaled_max(self.v, self.exp), m, log2_norm_a, s)
     }
 }
 
@@ -491,6 +536,37 @@ pub(crate) fn log2_scaled_max(v: &[f64], exp: i32) -> f64 {
     }
 }
 
+/// Largest power of `|A|` whose norm ℓ needs: `2m + 1` for `m = 13`.
+pub(crate) const MAX_ABS_POWER: usize = 27;
+
+/// An upper bound on `log2(2^exp big)` for a positive normal `big`, from its bits: with
+/// `big = 2^e (1 + f)`, `0 <= f < 1`, `log2(1 + f) <= min(f log2(e), 1)`.
+#[inline(always)]
+pub(crate) fn log2_upper(big: f64, exp: i32) -> f64 {
+    const MANTISSA: u64 = (1 << 52) - 1;
+    let bits = big.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i32 - 1023;
+    let f = f64::from_bits((bits & MANTISSA) | (1023 << 52)) - 1.0;
+    f64::from(e + exp) + (f * std::f64::consts::LOG2_E).min(1.0)
+}
+
+/// Upper bound on `log2 || |A|^p ||_1` from the bounds `log2_upper[j]` on
+/// `log2 || |A|^j ||_1`, `j <= k` (`log2_upper[0] = 0`): submultiplicativity,
+/// `|| |A|^p || <= || |A|^k ||^{q} || |A|^r ||` with `p = qk + r`.
+#[inline(always)]
+pub(crate) fn power_bound(log2_upper: &[f64], k: usize, p: usize) -> f64 {
+    (p / k) as f64 * log2_upper[k] + log2_upper[p % k]
+}
+
+/// The largest bound on `log2 || |A|^{2m+1} ||_1` that proves ℓ(2^{-s} A, m) = 0 (see
+/// [`ell_from`]), less a margin of 2^-30 that covers, many times over, the rounding of
+/// the computed norms (relative errors of order `p n u`), so that the exact power then
+/// also gives ℓ = 0: the early exit of ℓ never changes its value.
+#[inline(always)]
+pub(crate) fn ell_zero_limit(m: usize, log2_norm_a: f64, s: u32) -> f64 {
+    LOG2_U + log2_recip_c(m) + log2_norm_a + (2 * m) as f64 * f64::from(s) - pow2(-30)
+}
+
 /// The correction ℓ(2^{-s} A, m) from `log2_abs` = log2 || |A|^{2m+1} ||_1 (`-inf` for a
 /// zero power): α(2^{-s} A) = |c| || |A|^p || 2^{-ps} / (||A|| 2^{-s}).
 #[inline(always)]
@@ -498,7 +574,7 @@ pub(crate) fn ell_from(log2_abs: f64, m: usize, log2_norm_a: f64, s: u32) -> u32
     if log2_abs == f64::NEG_INFINITY {
         return 0;
     }
-    let log2_alpha = log2_abs - recip_c(m).log2() - log2_norm_a - (2 * m) as f64 * f64::from(s);
+    let log2_alpha = log2_abs - log2_recip_c(m) - log2_norm_a - (2 * m) as f64 * f64::from(s);
     let l = ((log2_alpha - LOG2_U) / (2 * m) as f64).ceil();
     if l > 0.0 { l as u32 } else { 0 }
 }
@@ -889,6 +965,110 @@ mod tests {
     }
 
     #[test]
+    fn log2_recip_c_is_the_computed_logarithm() {
+        // Tolerance: none (the table must give the same decisions as computing it).
+        for m in [3, 5, 7, 9, 13] {
+            assert_eq!(
+                log2_recip_c(m).to_bits(),
+                recip_c(m).log2().to_bits(),
+                "m = {m}"
+            );
+        }
+    }
+
+    #[test]
+    fn log2_upper_bounds_the_logarithm() {
+        // Upper bound within one bit (min(f log2 e, 1) - log2(1 + f) <= 0.45), on powers of
+        // two, their neighbours and spread mantissas.
+        let mut xs = vec![1.0, 2.0, 0.5, 1.5, 1.0 + f64::EPSILON, 2.0 - f64::EPSILON];
+        xs.extend(
+            (0..2000).map(|k| (1.0 + (k as f64 * 0.618_033_988_7).fract()) * pow2(k % 900 - 450)),
+        );
+        for &x in &xs {
+            for exp in [-700, -1, 0, 3, 600] {
+                let want = x.log2() + f64::from(exp);
+                let got = log2_upper(x, exp);
+                assert!(
+                    got >= want && got <= want + 0.45,
+                    "{x:e} 2^{exp}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// ℓ by the full chain of products, without the early exit.
+    fn ell_reference(a: &[f64], n: usize, m: usize, log2_norm_a: f64, s: u32) -> u32 {
+        let abs_a: Vec<f64> = a.iter().map(|x| x.abs()).collect();
+        let (mut v, mut w) = (vec![0.0; n], vec![0.0; n]);
+        let mut powers = AbsPowers::new(&abs_a, n, &mut v, &mut w);
+        for _ in 0..2 * m + 1 {
+            if !powers.step() {
+                return 0;
+            }
+        }
+        ell_from(log2_scaled_max(powers.v, powers.exp), m, log2_norm_a, s)
+    }
+
+    #[test]
+    fn early_exit_of_ell_never_changes_it() {
+        // Matrices with ℓ = 0 and ℓ > 0: spread norms, strongly nonnormal (triangular with
+        // a large coupling), nilpotent and the paper's; every degree and scaling the
+        // kernel asks for, in its order (m increasing, the chain state carried over).
+        let mut cases: Vec<(usize, Vec<f64>)> = Vec::new();
+        for n in [2, 5, 8, 12] {
+            for (k, norm) in [1e-3, 0.1, 0.9, 2.0, 6.0, 40.0, 1e3]
+                .into_iter()
+                .enumerate()
+            {
+                cases.push((n, filled(n, k as f64 + 0.3, norm)));
+            }
+            let mut t = filled(n, 9.1, 0.5);
+            for j in 0..n {
+                for i in j + 1..n {
+                    t[i + j * n] = 0.0;
+                }
+            }
+            t[(n - 1) * n] = 1e6;
+            cases.push((n, t));
+        }
+        cases.push((
+            3,
+            from_rows(&[&[0.0, 1e4, 0.0], &[0.0, 0.0, 1e4], &[0.0, 0.0, 0.0]]),
+        ));
+        let paper = from_rows(&[
+            &[0.0, 0.4, 0.0, 0.0, 0.0],
+            &[0.0, -0.166, 0.0, -0.00444, 2.508],
+            &[0.0, 0.0, 0.0, 0.4, 0.0],
+            &[3.924, -0.572, 0.0, -0.00792, 3.924],
+            &[0.0, 0.0, 0.0, 0.0, 0.0],
+        ]);
+        cases.push((5, paper));
+        let mut exits = 0;
+        let mut positive = 0;
+        for (n, a) in &cases {
+            let n = *n;
+            let abs_a: Vec<f64> = a.iter().map(|x| x.abs()).collect();
+            let log2_norm_a = dense::norm1(a, n, n).log2();
+            for s in [0, 1, 4, 20] {
+                let (mut v, mut w) = (vec![0.0; n], vec![0.0; n]);
+                let mut powers = AbsPowers::new(&abs_a, n, &mut v, &mut w);
+                for m in [3, 5, 7, 9, 13] {
+                    let want = ell_reference(a, n, m, log2_norm_a, s);
+                    let got = powers.ell(m, log2_norm_a, s);
+                    assert_eq!(got, want, "n = {n}, m = {m}, s = {s}");
+                    exits += usize::from(powers.p < 2 * m + 1);
+                    positive += usize::from(want > 0);
+                }
+            }
+        }
+        // The test must exercise both outcomes and the exit itself.
+        assert!(
+            exits > 20 && positive > 20,
+            "exits {exits}, positive {positive}"
+        );
+    }
+
+    #[test]
     fn zero_matrix_gives_identity_exactly() {
         // Tolerance: none (r_m(0) = b_0 I / b_0 I is exact).
         for n in [1, 2, 5, 30] {
@@ -1230,7 +1410,8 @@ mod tests {
         let check = |a: &[f64], n: usize, what: &str| {
             let (want, want_info) = run(a, n);
             let view = MatRef::from_column_major_slice(a, n, n);
-            let (got, info) = small::expm::expm(view).expect("order served by the small path");
+            let (got, info) =
+                small::expm::expm_unchecked(view).expect("order served by the small path");
             assert_eq!(info, want_info, "{what}");
             for j in 0..n {
                 for i in 0..n {
@@ -1285,6 +1466,7 @@ mod tests {
         // Above the small orders the general kernel runs.
         let a = filled(9, 1.0, 1.0);
         assert!(small::expm::expm(MatRef::from_column_major_slice(&a, 9, 9)).is_none());
+        assert!(small::expm::expm_unchecked(MatRef::from_column_major_slice(&a, 9, 9)).is_none());
     }
 
     /// Regression (found by the CLI fuzz target): entries near `f64::MAX` overflowed the

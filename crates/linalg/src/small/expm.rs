@@ -7,29 +7,74 @@
 //! x86-64 CPUs with AVX2 and FMA the kernel compiled for them (wider vectors, the same
 //! operations; see [`expm_dispatch`]).
 
-use super::{Sq, lu_factor, lu_solve, mul, norm1_nan_inf, zeros};
+use super::{Sq, lu_factor, lu_solve_rows, mul, norm1_nan_inf, zeros};
 use crate::expm::{
-    B3, B5, B7, B9, B13, ExpmInfo, PowerNorms, Shape, THETA, abs_scale_exponent, ell_from,
-    exp_offdiag, keep_in_range, log2_scaled_max, pow2, scale_pow2, shape_of, squarings_for,
+    B3, B5, B7, B9, B13, ExpmInfo, MAX_ABS_POWER, PowerNorms, Shape, THETA, abs_scale_exponent,
+    ell_from, ell_zero_limit, exp_offdiag, keep_in_range, log2_scaled_max, log2_upper, pow2,
+    power_bound, scale_pow2, shape_of, squarings_for,
 };
+use crate::{LinalgError, check, dense};
 use faer::{Mat, MatRef};
 
-/// $e^A$ and what the run did for a finite square `a` of order at most
-/// [`MAX_ORDER`](super::MAX_ORDER); `None` for larger orders. The result may contain
-/// non-finite entries (overflow); the caller reports them.
-pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)> {
-    fn go<const N: usize>(a: MatRef<'_, f64>) -> (Mat<f64>, ExpmInfo) {
+/// $e^A$ and what the run did for a square `a` of order at most
+/// [`MAX_ORDER`](super::MAX_ORDER), with the errors of `crate::expm_with_info` for a
+/// non-finite entry of `a` or of the result; `None` for larger orders. The checks run on
+/// the stack copies (contiguous, so a few vector comparisons), the result is allocated
+/// only once it is known to be finite.
+pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), LinalgError>> {
+    fn go<const N: usize>(a: MatRef<'_, f64>) -> Result<(Mat<f64>, ExpmInfo), LinalgError> {
         let mut m = zeros::<N>();
         for (j, col) in m.iter_mut().enumerate() {
-            for (i, x) in col.iter_mut().enumerate() {
-                *x = a[(i, j)];
+            match a.col(j).try_as_col_major() {
+                Some(src) if src.nrows() == N => col.copy_from_slice(src.as_slice()),
+                _ => {
+                    for (i, x) in col.iter_mut().enumerate() {
+                        *x = a[(i, j)];
+                    }
+                }
             }
         }
+        if !dense::all_finite(m.as_flattened()) {
+            // Names the first non-finite entry.
+            check::finite("a", a)?;
+        }
+        let (e, info) = expm_dispatch(&m);
+        let flat = e.as_flattened();
+        if !dense::all_finite(flat) {
+            let k = flat.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            return Err(LinalgError::NonFinite {
+                name: "expm(a)",
+                row: k % N,
+                col: k / N,
+                value: flat[k],
+            });
+        }
+        Ok((Mat::from_fn(N, N, |i, j| e[j][i]), info))
+    }
+    if a.nrows() != a.ncols() || a.nrows() > super::MAX_ORDER {
+        return None;
+    }
+    Some(match a.nrows() {
+        1 => go::<1>(a),
+        2 => go::<2>(a),
+        3 => go::<3>(a),
+        4 => go::<4>(a),
+        5 => go::<5>(a),
+        6 => go::<6>(a),
+        7 => go::<7>(a),
+        8 => go::<8>(a),
+        _ => return None,
+    })
+}
+
+/// The kernel's raw result for a finite `a` of order 1 to 8, without the checks of
+/// [`expm`] (overflowed entries included), for the tests against the general kernel.
+#[cfg(test)]
+pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)> {
+    fn go<const N: usize>(a: MatRef<'_, f64>) -> (Mat<f64>, ExpmInfo) {
+        let m: Sq<N> = std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]));
         let (e, info) = expm_dispatch(&m);
         (Mat::from_fn(N, N, |i, j| e[j][i]), info)
-    }
-    if a.nrows() > super::MAX_ORDER {
-        return None;
     }
     Some(match a.nrows() {
         1 => go::<1>(a),
@@ -67,8 +112,8 @@ fn expm_avx2<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
     expm_fixed(a)
 }
 
-/// `log2 || |A|^p ||_1` for increasing `p` (see `crate::expm::AbsPowers`, whose
-/// arithmetic this repeats on arrays).
+/// `log2 || |A|^p ||_1` for increasing `p`, and the early exit of ℓ (see
+/// `crate::expm::AbsPowers`, whose arithmetic this repeats on arrays).
 struct AbsPowers<const N: usize> {
     /// `|A|^T 2^{-a_exp}` (row-major `|A|`).
     abs_a: Sq<N>,
@@ -76,6 +121,8 @@ struct AbsPowers<const N: usize> {
     p: usize,
     exp: i32,
     a_exp: i32,
+    /// `log2_upper[k]`: an upper bound on `log2 || |A|^k ||_1` for `k <= p`.
+    log2_upper: [f64; MAX_ABS_POWER + 1],
 }
 
 impl<const N: usize> AbsPowers<N> {
@@ -105,33 +152,45 @@ impl<const N: usize> AbsPowers<N> {
             p: 0,
             exp: 0,
             a_exp,
+            log2_upper: [0.0; MAX_ABS_POWER + 1],
         }
     }
 
+    /// One more power: `v <- v' |A|`; `false` if the power is zero.
     #[inline(always)]
-    fn log2_norm(&mut self, p: usize) -> f64 {
-        while self.p < p {
-            let mut w = [0.0; N];
-            for (row, &vi) in self.abs_a.iter().zip(&self.v) {
-                for (wj, x) in w.iter_mut().zip(row) {
-                    *wj += x * vi;
-                }
+    fn step(&mut self) -> bool {
+        let mut w = [0.0; N];
+        for (row, &vi) in self.abs_a.iter().zip(&self.v) {
+            for (wj, x) in w.iter_mut().zip(row) {
+                *wj += x * vi;
             }
-            let big = w.iter().fold(0.0_f64, |m, &x| m.max(x));
-            self.v = w;
-            self.p += 1;
-            self.exp += self.a_exp;
-            if big == 0.0 {
-                return f64::NEG_INFINITY;
-            }
-            keep_in_range(&mut self.v, &mut self.exp, big);
         }
-        log2_scaled_max(&self.v, self.exp)
+        let big = w.iter().fold(0.0_f64, |m, &x| m.max(x));
+        self.v = w;
+        self.p += 1;
+        self.exp += self.a_exp;
+        if big == 0.0 {
+            return false;
+        }
+        self.log2_upper[self.p] = log2_upper(big, self.exp);
+        keep_in_range(&mut self.v, &mut self.exp, big);
+        true
     }
 
+    /// ℓ(2^{-s} A, m) as `crate::expm::AbsPowers::ell`, with its early exit.
     #[inline(always)]
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
-        ell_from(self.log2_norm(2 * m + 1), m, log2_norm_a, s)
+        let p = 2 * m + 1;
+        let limit = ell_zero_limit(m, log2_norm_a, s);
+        while self.p < p {
+            if self.p > 0 && power_bound(&self.log2_upper, self.p, p) <= limit {
+                return 0;
+            }
+            if !self.step() {
+                return 0;
+            }
+        }
+        ell_from(log2_scaled_max(&self.v, self.exp), m, log2_norm_a, s)
     }
 }
 
@@ -312,17 +371,23 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
         }
     };
 
-    // r_m = (V - U)^{-1} (V + U), as in the general kernel.
+    // r_m = (V - U)^{-1} (V + U), as in the general kernel; the right-hand sides by rows.
     let mut den = zeros::<N>();
-    let mut out = zeros::<N>();
+    let mut rows = zeros::<N>();
     for j in 0..N {
         for i in 0..N {
             den[j][i] = v[j][i] - u[j][i];
-            out[j][i] = v[j][i] + u[j][i];
+            rows[i][j] = v[j][i] + u[j][i];
         }
     }
     let (piv, _pivot_ratio) = lu_factor(&mut den);
-    lu_solve(&den, &piv, &mut out);
+    lu_solve_rows(&den, &piv, &mut rows);
+    let mut out = zeros::<N>();
+    for j in 0..N {
+        for i in 0..N {
+            out[j][i] = rows[i][j];
+        }
+    }
 
     let triangular = shape != Shape::General;
     if triangular {

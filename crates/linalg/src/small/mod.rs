@@ -108,36 +108,92 @@ pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
     (piv, ratio)
 }
 
-/// Overwrites each column `x` of `b` with $A^{-1} x$ from the factors of [`lu_factor`], the
-/// same operations as `dense::Lu::solve_in_place`.
+/// Overwrites the right-hand sides `b`, stored by rows (`b[i][c]` is entry `(i, c)`), with
+/// $A^{-1} b$ from the factors of [`lu_factor`]: every right-hand side sees the operations
+/// of `dense::Lu::solve_in_place` on a column in the same order (tested), but each
+/// step updates a whole row at once (vectorized across the `K` right-hand sides, where one
+/// column at a time would be a chain of dependent scalar operations and divisions).
 #[inline(always)]
-pub(crate) fn lu_solve<const N: usize, const K: usize>(
+pub(crate) fn lu_solve_rows<const N: usize, const K: usize>(
     lu: &Sq<N>,
     piv: &[usize; N],
-    b: &mut [[f64; N]; K],
+    b: &mut [[f64; K]; N],
 ) {
-    for x in b.iter_mut() {
-        lu_solve_vec(lu, piv, x);
-    }
-}
-
-/// One right-hand side of [`lu_solve`].
-#[inline(always)]
-pub(crate) fn lu_solve_vec<const N: usize>(lu: &Sq<N>, piv: &[usize; N], x: &mut [f64; N]) {
     for (k, &p) in piv.iter().enumerate() {
-        x.swap(k, p);
+        b.swap(k, p);
     }
     for j in 0..N {
-        let xj = x[j];
+        let xj = b[j];
         for i in j + 1..N {
-            x[i] -= lu[j][i] * xj;
+            let l = lu[j][i];
+            for (x, y) in b[i].iter_mut().zip(&xj) {
+                *x -= l * y;
+            }
         }
     }
     for j in (0..N).rev() {
-        let xj = x[j] / lu[j][j];
-        x[j] = xj;
+        let d = lu[j][j];
+        for x in b[j].iter_mut() {
+            *x /= d;
+        }
+        let xj = b[j];
         for i in 0..j {
-            x[i] -= lu[j][i] * xj;
+            let u = lu[j][i];
+            for (x, y) in b[i].iter_mut().zip(&xj) {
+                *x -= u * y;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solve_rows_gives_the_bits_of_the_general_solve() {
+        // Tolerance: none (the same operations in the same order).
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        const N: usize = 6;
+        const K: usize = 3;
+        for trial in 0..50 {
+            let mut a = zeros::<N>();
+            for x in a.as_flattened_mut() {
+                *x = next();
+            }
+            if trial % 5 == 0 {
+                a[0][0] = 0.0; // forces a row interchange
+            }
+            let mut b = [[0.0; K]; N];
+            for x in b.as_flattened_mut() {
+                *x = next();
+            }
+            let (general, _) = crate::dense::Lu::factor(a.as_flattened(), N);
+            let mut cols = vec![0.0; N * K];
+            for c in 0..K {
+                for i in 0..N {
+                    cols[i + c * N] = b[i][c];
+                }
+            }
+            general.solve_in_place(&mut cols, K);
+            let mut lu = a;
+            let (piv, _) = lu_factor(&mut lu);
+            lu_solve_rows(&lu, &piv, &mut b);
+            for c in 0..K {
+                for i in 0..N {
+                    assert_eq!(
+                        b[i][c].to_bits(),
+                        cols[i + c * N].to_bits(),
+                        "trial {trial}"
+                    );
+                }
+            }
         }
     }
 }

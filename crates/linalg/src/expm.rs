@@ -284,7 +284,7 @@ fn norm1(a: &[f64], n: usize) -> f64 {
 /// Exact 1-norms of the even powers of A formed so far (`None`: not formed), and the
 /// resulting values of, or upper bounds on, d_k = ||A^k||^{1/k} (submultiplicativity where
 /// the power has not been formed; each d_k is also at most ||A||).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct PowerNorms {
     pub(crate) n1: f64,
     pub(crate) n2: f64,
@@ -293,7 +293,8 @@ pub(crate) struct PowerNorms {
     pub(crate) n8: Option<f64>,
     pub(crate) n10: Option<f64>,
     pub(crate) d4: f64,
-    pub(crate) d6: f64,
+    /// d6, formed when first needed (NaN until then: its cube root is often not).
+    d6: std::cell::Cell<f64>,
     pub(crate) d8: f64,
 }
 
@@ -307,11 +308,10 @@ impl PowerNorms {
             n8: None,
             n10: None,
             d4: 0.0,
-            d6: 0.0,
+            d6: std::cell::Cell::new(f64::NAN),
             d8: 0.0,
         };
         p.d4 = p.d4_now();
-        p.d6 = p.d6_now();
         p.d8 = p.d8_now();
         p
     }
@@ -352,7 +352,7 @@ impl PowerNorms {
         self.n4 = Some(v);
         self.d4 = self.d4_now();
         if self.n6.is_none() {
-            self.d6 = self.d6_now();
+            self.d6.set(f64::NAN);
         }
         if self.n8.is_none() {
             self.d8 = self.d8_now();
@@ -362,7 +362,7 @@ impl PowerNorms {
     /// Adds ||A^6|| (see [`PowerNorms::set_n4`]).
     pub(crate) fn set_n6(&mut self, v: f64) {
         self.n6 = Some(v);
-        self.d6 = self.d6_now();
+        self.d6.set(f64::NAN);
         if self.n8.is_none() {
             self.d8 = self.d8_now();
         }
@@ -388,14 +388,27 @@ impl PowerNorms {
         v.min(self.n1)
     }
 
-    /// η for degrees 3 and 5 (Al-Mohy & Higham 2009, η_1, η_2).
-    pub(crate) fn eta_low(&self) -> f64 {
-        self.d4.max(self.d6)
+    /// d6 from the norms formed so far.
+    pub(crate) fn d6(&self) -> f64 {
+        let d6 = self.d6.get();
+        if !d6.is_nan() {
+            return d6;
+        }
+        let d6 = self.d6_now();
+        self.d6.set(d6);
+        d6
+    }
+
+    /// Whether η for degrees 3 and 5 (Al-Mohy & Higham 2009, η_1, η_2),
+    /// `max(d4, d6)`, exceeds `theta`, without forming d6 when d4 already decides (the
+    /// same answer as comparing the maximum, also for a NaN d6, which `max` skips).
+    pub(crate) fn eta_low_above(&self, theta: f64) -> bool {
+        self.d4 > theta || self.d6() > theta
     }
 
     /// η for degrees 7 and 9 (η_3).
     pub(crate) fn eta_mid(&self) -> f64 {
-        self.d6.max(self.d8)
+        self.d6().max(self.d8)
     }
 
     /// η for degree 13 (η_5).
@@ -702,15 +715,15 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
     // Degrees 3 and 5: need d4, d6.
     let mut degree = 0;
     for &(m, theta) in &THETA[..2] {
-        if p.eta_low() > theta && p.n4.is_none() {
+        if p.eta_low_above(theta) && p.n4.is_none() {
             mul(a4, a2, a2, n);
             p.set_n4(norm1(a4, n));
         }
-        if p.eta_low() > theta && p.d4 <= theta && p.n6.is_none() {
+        if p.eta_low_above(theta) && p.d4 <= theta && p.n6.is_none() {
             mul(a6, a2, a4, n);
             p.set_n6(norm1(a6, n));
         }
-        if p.eta_low() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+        if !p.eta_low_above(theta) && abs_powers.ell(m, log2_n1, 0) == 0 {
             degree = m;
             break;
         }
@@ -726,7 +739,7 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
             p.set_n6(norm1(a6, n));
         }
         for &(m, theta) in &THETA[2..] {
-            if p.eta_mid() > theta && p.d6 <= theta && p.n8.is_none() {
+            if p.eta_mid() > theta && p.d6() <= theta && p.n8.is_none() {
                 mul(a8, a4, a4, n);
                 p.set_n8(norm1(a8, n));
             }

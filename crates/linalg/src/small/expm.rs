@@ -255,15 +255,15 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
 
     let mut degree = 0;
     for &(m, theta) in &THETA[..2] {
-        if p.eta_low() > theta && p.n4.is_none() {
+        if p.eta_low_above(theta) && p.n4.is_none() {
             a4 = mul(&a2, &a2);
             p.set_n4(norm1_nan_inf(&a4));
         }
-        if p.eta_low() > theta && p.d4 <= theta && p.n6.is_none() {
+        if p.eta_low_above(theta) && p.d4 <= theta && p.n6.is_none() {
             a6 = mul(&a2, &a4);
             p.set_n6(norm1_nan_inf(&a6));
         }
-        if p.eta_low() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+        if !p.eta_low_above(theta) && abs_powers.ell(m, log2_n1, 0) == 0 {
             degree = m;
             break;
         }
@@ -278,7 +278,7 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
             p.set_n6(norm1_nan_inf(&a6));
         }
         for &(m, theta) in &THETA[2..] {
-            if p.eta_mid() > theta && p.d6 <= theta && p.n8.is_none() {
+            if p.eta_mid() > theta && p.d6() <= theta && p.n8.is_none() {
                 a8 = mul(&a4, &a4);
                 p.set_n8(norm1_nan_inf(&a8));
             }

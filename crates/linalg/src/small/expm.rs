@@ -38,6 +38,9 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), Li
             // Names the first non-finite entry.
             check::finite("a", a)?;
         }
+        // Allocated before the kernel runs: the allocator's integer work then overlaps the
+        // kernel's floating-point work.
+        let mut value = Mat::<f64>::zeros(N, N);
         let (e, info) = expm_dispatch(&m);
         let flat = e.as_flattened();
         if !dense::all_finite(flat) {
@@ -49,7 +52,10 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), Li
                 value: flat[k],
             });
         }
-        Ok((Mat::from_fn(N, N, |i, j| e[j][i]), info))
+        for (j, col) in e.iter().enumerate() {
+            value.col_as_slice_mut(j).copy_from_slice(col);
+        }
+        Ok((value, info))
     }
     if a.nrows() != a.ncols() || a.nrows() > super::MAX_ORDER {
         return None;

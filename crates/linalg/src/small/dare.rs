@@ -121,9 +121,12 @@ fn solve_avx2<const N: usize>(
 #[inline(always)]
 fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     let mut out = zeros::<N>();
-    for j in 0..x.ncols() {
-        for i in 0..x.nrows() {
-            out[j][i] = x[(i, j)];
+    let (rows, cols) = (x.nrows(), x.ncols());
+    for (j, col) in out.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            if i < rows && j < cols {
+                *v = x[(i, j)];
+            }
         }
     }
     out
@@ -144,10 +147,12 @@ fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
 #[inline(always)]
 fn symmetrize<const N: usize>(a: &mut Sq<N>) {
     for j in 0..N {
-        for i in j + 1..N {
-            let v = 0.5 * (a[j][i] + a[i][j]);
-            a[j][i] = v;
-            a[i][j] = v;
+        for i in 0..N {
+            if i > j {
+                let v = 0.5 * (a[j][i] + a[i][j]);
+                a[j][i] = v;
+                a[i][j] = v;
+            }
         }
     }
 }
@@ -264,10 +269,19 @@ fn mul_tn<const N: usize>(a: &Sq<N>, b: &Sq<N>, k: usize) -> Sq<N> {
     out
 }
 
-/// `a b'` for square `a`, `b`; equally `a c` for `c` stored by rows (`c[p][j]` is entry
+/// `a b'` for square `a`, `b` (order 4 with AVX: [`super::mul4_avx`]); equally `a c` for `c` stored by rows (`c[p][j]` is entry
 /// `(p, j)`), which is how the doubling uses it.
 #[inline(always)]
 fn mul_nt<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if let (Some(a4), Some(b4)) = (super::as4(a), super::as4(b))
+        && std::arch::is_x86_feature_detected!("avx")
+    {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `mul4_avx` is the `avx` target feature,
+        // detected at run time just above.
+        return super::from4(unsafe { super::mul4_avx::<true>(a4, b4) });
+    }
     let mut out = zeros::<N>();
     for j in 0..N {
         for p in 0..N {
@@ -456,11 +470,13 @@ fn solve_rows<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y1: &mut Sq<N>, y2: 
     }
     for j in 0..N {
         let (r1, r2) = (y1[j], y2[j]);
-        for i in j + 1..N {
-            let l = lu[j][i];
-            for c in 0..N {
-                y1[i][c] -= l * r1[c];
-                y2[i][c] -= l * r2[c];
+        for i in 0..N {
+            if i > j {
+                let l = lu[j][i];
+                for c in 0..N {
+                    y1[i][c] -= l * r1[c];
+                    y2[i][c] -= l * r2[c];
+                }
             }
         }
     }
@@ -471,11 +487,13 @@ fn solve_rows<const N: usize>(lu: &Sq<N>, piv: &[usize; N], y1: &mut Sq<N>, y2: 
             y2[j][c] /= d;
         }
         let (r1, r2) = (y1[j], y2[j]);
-        for i in 0..j {
-            let u = lu[j][i];
-            for c in 0..N {
-                y1[i][c] -= u * r1[c];
-                y2[i][c] -= u * r2[c];
+        for i in 0..N {
+            if i < j {
+                let u = lu[j][i];
+                for c in 0..N {
+                    y1[i][c] -= u * r1[c];
+                    y2[i][c] -= u * r2[c];
+                }
             }
         }
     }

@@ -28,9 +28,19 @@ pub(crate) const fn zeros<const N: usize>() -> Sq<N> {
 }
 
 /// `a b`, accumulated as in `dense::gemm` (column `j` of the result is
-/// $\sum_p b_{pj} a_{:,p}$, `p` increasing).
+/// $\sum_p b_{pj} a_{:,p}$, `p` increasing). Order 4 on a CPU with AVX runs [`mul4_avx`]
+/// (the same operations).
 #[inline(always)]
 pub(crate) fn mul<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if let (Some(a4), Some(b4)) = (as4(a), as4(b))
+        && std::arch::is_x86_feature_detected!("avx")
+    {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `mul4_avx` is the `avx` target feature,
+        // detected at run time just above.
+        return from4(unsafe { mul4_avx::<false>(a4, b4) });
+    }
     let mut out = zeros::<N>();
     for j in 0..N {
         for p in 0..N {
@@ -39,6 +49,66 @@ pub(crate) fn mul<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
                 out[j][i] += s * a[p][i];
             }
         }
+    }
+    out
+}
+
+/// `a b` (`TRANSPOSED = false`) or `a b'` (`true`) of order 4 with AVX vectors: column
+/// `j` of the result is $0 + \sum_p s_p a_{:,p}$ (`p` increasing, $s_p = b_{pj}$, or
+/// $b_{jp}$ for `b'`), a product and a sum per term, which are the operations of [`mul`]
+/// (and of `dare`'s `mul_nt`) with the four rows of a column in one register. Rust never
+/// fuses them into a multiply-add, so the bits are the same. Written out because LLVM,
+/// given the whole unrolled solver, vectorized the scalar loops poorly: on the doubling
+/// of `dare/paper` (42 products) 110 to 170 instructions a product, against about 50
+/// here (callgrind).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+pub(crate) fn mul4_avx<const TRANSPOSED: bool>(a: &Sq<4>, b: &Sq<4>) -> Sq<4> {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd,
+    };
+    #[allow(unsafe_code)]
+    // SAFETY: each pointer is that of a `[f64; 4]`, valid for reading four `f64`; the
+    // loads have no alignment requirement.
+    let cols = unsafe {
+        [
+            _mm256_loadu_pd(a[0].as_ptr()),
+            _mm256_loadu_pd(a[1].as_ptr()),
+            _mm256_loadu_pd(a[2].as_ptr()),
+            _mm256_loadu_pd(a[3].as_ptr()),
+        ]
+    };
+    let mut out = [[0.0; 4]; 4];
+    for (j, out_col) in out.iter_mut().enumerate() {
+        let mut acc = _mm256_setzero_pd();
+        for (p, col) in cols.iter().enumerate() {
+            let s = if TRANSPOSED { b[p][j] } else { b[j][p] };
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_set1_pd(s), *col));
+        }
+        #[allow(unsafe_code)]
+        // SAFETY: the pointer is that of a `[f64; 4]`, valid for writing four `f64`; the
+        // store has no alignment requirement.
+        unsafe {
+            _mm256_storeu_pd(out_col.as_mut_ptr(), acc);
+        }
+    }
+    out
+}
+
+/// `a` as an order-4 matrix when `N` is 4 (a no-op then), else `None`.
+#[inline(always)]
+pub(crate) fn as4<const N: usize>(a: &Sq<N>) -> Option<&Sq<4>> {
+    a.as_flattened().as_chunks::<4>().0.try_into().ok()
+}
+
+/// An order-4 matrix as an `N x N` one; only called with `N` = 4 (see [`as4`]).
+#[inline(always)]
+pub(crate) fn from4<const N: usize>(r: Sq<4>) -> Sq<N> {
+    let mut out = zeros::<N>();
+    for (o, v) in out.as_flattened_mut().iter_mut().zip(r.as_flattened()) {
+        *o = *v;
     }
     out
 }
@@ -63,6 +133,11 @@ pub(crate) fn norm1_nan_inf<const N: usize>(a: &Sq<N>) -> f64 {
 /// LU factorization with partial pivoting in place (LAPACK `getrf` layout), the same
 /// operations as `dense::Lu::factor`; returns the pivot indices and the smallest-to-largest
 /// pivot ratio (0 for an exactly singular matrix).
+///
+/// Every loop runs over the whole `0..N` with the triangle selected by a test of the
+/// indices (`i > k`), which folds once the loops unroll: with ranges such as `k + 1..N`
+/// LLVM kept the loops, and an order-4 factorization took about 600 instructions instead
+/// of 170 (callgrind). The same for the other triangular kernels of this module.
 #[inline(always)]
 pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
     let mut piv = [0usize; N];
@@ -70,11 +145,13 @@ pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
     for k in 0..N {
         let mut p = k;
         let mut best = lu[k][k].abs();
-        for i in k + 1..N {
-            let v = lu[k][i].abs();
-            if v > best {
-                best = v;
-                p = i;
+        for i in 0..N {
+            if i > k {
+                let v = lu[k][i].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
             }
         }
         piv[k] = p;
@@ -90,13 +167,19 @@ pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
             continue;
         }
         let inv = 1.0 / d;
-        for i in k + 1..N {
-            lu[k][i] *= inv;
+        for i in 0..N {
+            if i > k {
+                lu[k][i] *= inv;
+            }
         }
-        for j in k + 1..N {
-            let ukj = lu[j][k];
-            for i in k + 1..N {
-                lu[j][i] -= lu[k][i] * ukj;
+        for j in 0..N {
+            if j > k {
+                let ukj = lu[j][k];
+                for i in 0..N {
+                    if i > k {
+                        lu[j][i] -= lu[k][i] * ukj;
+                    }
+                }
             }
         }
     }
@@ -129,15 +212,19 @@ pub(crate) fn lu_solve_vec<const N: usize>(lu: &Sq<N>, piv: &[usize; N], x: &mut
     }
     for j in 0..N {
         let xj = x[j];
-        for i in j + 1..N {
-            x[i] -= lu[j][i] * xj;
+        for i in 0..N {
+            if i > j {
+                x[i] -= lu[j][i] * xj;
+            }
         }
     }
     for j in (0..N).rev() {
         let xj = x[j] / lu[j][j];
         x[j] = xj;
-        for i in 0..j {
-            x[i] -= lu[j][i] * xj;
+        for i in 0..N {
+            if i < j {
+                x[i] -= lu[j][i] * xj;
+            }
         }
     }
 }

@@ -24,15 +24,15 @@ use faer::{MatRef, Par, c64};
 const FRANCIS_UP_TO: usize = 160;
 
 /// Name of the small-order method in [`LinalgError::NoConvergence`].
-const METHOD_QR: &str = "eigenvalues (Francis QR)";
+pub(crate) const METHOD_QR: &str = "eigenvalues (Francis QR)";
 /// Name of the large-order method in [`LinalgError::NoConvergence`].
 const METHOD_FAER: &str = "eigenvalues (faer)";
 
 /// Iterations between exceptional shifts (`KEXSH` in `dlahqr`).
-const KEXSH: usize = 10;
+pub(crate) const KEXSH: usize = 10;
 /// Exceptional-shift coefficients (`DAT1`, `DAT2` in `dlahqr`).
-const DAT1: f64 = 0.75;
-const DAT2: f64 = -0.4375;
+pub(crate) const DAT1: f64 = 0.75;
+pub(crate) const DAT2: f64 = -0.4375;
 
 /// Eigenvalues of a real square matrix $A$: the roots of $\det(A - \lambda I) = 0$, each
 /// repeated by its algebraic multiplicity.
@@ -306,7 +306,7 @@ fn order(x: &c64, mx: f64, y: &c64, my: f64) -> std::cmp::Ordering {
 }
 
 /// Insertion sort by [`order`], with the moduli computed once into `moduli`.
-fn sort_small(out: &mut [c64], moduli: &mut [f64]) {
+pub(crate) fn sort_small(out: &mut [c64], moduli: &mut [f64]) {
     let n = out.len();
     for (m, z) in moduli[..n].iter_mut().zip(out.iter()) {
         *m = modulus(z);
@@ -332,7 +332,7 @@ fn sort_small(out: &mut [c64], moduli: &mut [f64]) {
 /// eigenvalue, and the window holds the others. Only the window is scaled, since nothing
 /// outside it is read afterwards. `scale` (length `n`) is scratch.
 #[inline(always)]
-fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
+pub(crate) fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
     let swap = |h: &mut [f64], i: usize, j: usize, k: usize, l: usize| {
         // Columns i and j in rows 0..=l, rows i and j in columns k..n.
         for r in 0..=l {
@@ -448,7 +448,14 @@ fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
 ///
 /// `v` and `w` (length `n`) are scratch. Entries below the subdiagonal are set to zero.
 #[inline(always)]
-fn hessenberg(h: &mut [f64], n: usize, ilo: usize, ihi: usize, v: &mut [f64], w: &mut [f64]) {
+pub(crate) fn hessenberg(
+    h: &mut [f64],
+    n: usize,
+    ilo: usize,
+    ihi: usize,
+    v: &mut [f64],
+    w: &mut [f64],
+) {
     for k in ilo..ihi.saturating_sub(1) {
         // Reflector I - tau u u' with u = [1; v[k+2..=ihi]] mapping h[k+1..=ihi, k] to
         // beta e_1.
@@ -530,7 +537,7 @@ fn hessenberg(h: &mut [f64], n: usize, ilo: usize, ihi: usize, v: &mut [f64], w:
 /// `[beta, u_2, u_3]` such that `(I - tau u u') v_in = beta e_1` with `u_1 = 1`; returns
 /// `tau` (0 when no reflection is needed).
 #[inline(always)]
-fn reflector(nr: usize, v: &mut [f64; 3]) -> f64 {
+pub(crate) fn reflector(nr: usize, v: &mut [f64; 3]) -> f64 {
     const TINY: f64 = f64::MIN_POSITIVE / f64::EPSILON;
     let alpha = v[0];
     if v[1] == 0.0 && v[2] == 0.0 {
@@ -790,7 +797,7 @@ fn francis_qr(
 /// either upper triangular (two real eigenvalues, returned with `im == 0.0`) or with equal
 /// diagonal and off-diagonals of opposite sign (a pair `a ± i sqrt(|b| |c|)`, positive
 /// imaginary part first).
-fn eig_2x2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (c64, c64) {
+pub(crate) fn eig_2x2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (c64, c64) {
     let sign = |x: f64| 1.0_f64.copysign(x);
     if c == 0.0 {
     } else if b == 0.0 {

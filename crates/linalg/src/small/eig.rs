@@ -1,13 +1,16 @@
 //! Eigenvalues of a real matrix of order up to [`MAX_ORDER`](super::MAX_ORDER), on stack
 //! arrays: the small-order algorithm of `crate::eig` (LAPACK `dgebal` balancing,
 //! `dgehd2` Hessenberg reduction, `dlahqr` Francis double-shift QR, `dlanv2` 2x2
-//! standardization), called with the order a compile-time constant
-//! (`crate::eig::francis_eigenvalues` is always inlined) so that the index arithmetic
-//! folds and the workspace lives on the stack. The same code, hence the same bits as
-//! `crate::eig::eigenvalues` (tested).
+//! standardization). Balancing and the reduction are `crate::eig`'s own functions, called
+//! with the order a compile-time constant (they are always inlined, so that the index
+//! arithmetic folds and the workspace lives on the stack); the Francis iteration is
+//! [`francis_qr`], a line-by-line copy of `crate::eig`'s on the array `h[j][i]`, with the
+//! same operations in the same order. Hence the same bits as `crate::eig::eigenvalues`
+//! (tested).
 
 use super::Sq;
 use crate::LinalgError;
+use crate::eig::{DAT1, DAT2, KEXSH, METHOD_QR, eig_2x2, reflector};
 use faer::c64;
 
 /// Eigenvalues of the finite matrix `a` into `out` (cleared first), sorted as by
@@ -25,7 +28,236 @@ pub(crate) fn eigenvalues<const N: usize>(
     let mut scale = [0.0; N];
     let mut v = [0.0; N];
     let mut w = [0.0; N];
-    crate::eig::francis_eigenvalues(out, hm.as_flattened_mut(), N, &mut scale, &mut v, &mut w)
+    // As `crate::eig::francis_eigenvalues`.
+    let (ilo, ihi) = crate::eig::balance(hm.as_flattened_mut(), N, &mut scale);
+    for (j, col) in hm.iter().enumerate() {
+        if j < ilo || j > ihi {
+            out.push(c64::new(col[j] + 0.0, 0.0));
+        }
+    }
+    if ilo == ihi {
+        out.push(c64::new(hm[ilo][ilo] + 0.0, 0.0));
+    } else {
+        crate::eig::hessenberg(hm.as_flattened_mut(), N, ilo, ihi, &mut v, &mut w);
+        francis_qr(out, &mut hm, ilo, ihi)?;
+    }
+    crate::eig::sort_small(out, &mut scale);
+    Ok(())
+}
+
+/// `crate::eig::francis_qr` on a fixed-size array (`h[j][i]` is $H_{ij}$): Francis
+/// double-shift QR on the Hessenberg window `ilo..=ihi` (LAPACK `dlahqr`, eigenvalues
+/// only), pushing the window's eigenvalues to `out`. The same operations in the same
+/// order, written for constant-size loops: the row and column updates of a sweep run over
+/// `0..N` with the active range selected by index tests, which fold once LLVM unrolls
+/// them, in place of slice iterators with their bounds checks. On `dare/paper`'s closed
+/// loop (order 4) this saved 1.9 k of the eigenvalues' 12 k instructions (callgrind).
+#[inline(always)]
+fn francis_qr<const N: usize>(
+    out: &mut Vec<c64>,
+    h: &mut Sq<N>,
+    ilo: usize,
+    ihi: usize,
+) -> Result<(), LinalgError> {
+    let nh = ihi - ilo + 1;
+    let ulp = f64::EPSILON;
+    let smlnum = f64::MIN_POSITIVE * (nh as f64 / ulp);
+    let itmax = 30 * nh.max(10);
+    let mut kdefl = 0usize;
+
+    // Rows and columns i+1..=ihi have converged; the active window is l..=i.
+    let mut i = ihi;
+    loop {
+        let mut l = ilo;
+        let mut its = 0;
+        let converged = loop {
+            if its > itmax {
+                break false;
+            }
+            // Look for a single negligible subdiagonal entry.
+            let mut k = i;
+            while k > l {
+                let sub = h[k - 1][k].abs();
+                if sub <= smlnum {
+                    break;
+                }
+                let (hkk, hpp) = (h[k][k], h[k - 1][k - 1]);
+                let mut tst = hpp.abs() + hkk.abs();
+                if tst == 0.0 {
+                    if k >= ilo + 2 {
+                        tst += h[k - 2][k - 1].abs();
+                    }
+                    if k < ihi {
+                        tst += h[k][k + 1].abs();
+                    }
+                }
+                // Ahues & Tisseur (LAWN 122).
+                if sub <= ulp * tst {
+                    let sup = h[k][k - 1].abs();
+                    let (ab, ba) = (sub.max(sup), sub.min(sup));
+                    let diff = (hpp - hkk).abs();
+                    let (aa, bb) = (hkk.abs().max(diff), hkk.abs().min(diff));
+                    let s = aa + ab;
+                    if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
+                        break;
+                    }
+                }
+                k -= 1;
+            }
+            l = k;
+            if l > ilo {
+                h[l - 1][l] = 0.0;
+            }
+            if l + 1 >= i {
+                break true;
+            }
+            kdefl += 1;
+
+            // Shifts: the eigenvalues of the trailing 2x2 block, or exceptional ones.
+            let (h11, h12, h21, h22) = if kdefl.is_multiple_of(2 * KEXSH) {
+                let s = h[i - 1][i].abs() + h[i - 2][i - 1].abs();
+                let h11 = DAT1 * s + h[i][i];
+                (h11, DAT2 * s, s, h11)
+            } else if kdefl.is_multiple_of(KEXSH) {
+                let s = h[l][l + 1].abs() + h[l + 1][l + 2].abs();
+                let h11 = DAT1 * s + h[l][l];
+                (h11, DAT2 * s, s, h11)
+            } else {
+                (h[i - 1][i - 1], h[i][i - 1], h[i - 1][i], h[i][i])
+            };
+            let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+            let (rt1r, rt1i, rt2r, rt2i) = if s == 0.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let r = 1.0 / s;
+                let (h11, h12, h21, h22) = (h11 * r, h12 * r, h21 * r, h22 * r);
+                let tr = 0.5 * (h11 + h22);
+                let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+                let rtdisc = det.abs().sqrt();
+                if det >= 0.0 {
+                    (tr * s, rtdisc * s, tr * s, -rtdisc * s)
+                } else {
+                    let (a, b) = (tr + rtdisc, tr - rtdisc);
+                    let r = if (a - h22).abs() <= (b - h22).abs() {
+                        a
+                    } else {
+                        b
+                    } * s;
+                    (r, 0.0, r, 0.0)
+                }
+            };
+
+            // Look for two consecutive small subdiagonal entries: start the bulge at m.
+            let mut m = i - 2;
+            let mut v = [0.0_f64; 3];
+            loop {
+                let hmm = h[m][m];
+                let h21 = h[m][m + 1];
+                let r = 1.0 / ((hmm - rt2r).abs() + rt2i.abs() + h21.abs());
+                let h21s = h21 * r;
+                v[0] = h21s * h[m + 1][m] + (hmm - rt1r) * ((hmm - rt2r) * r) - rt1i * (rt2i * r);
+                v[1] = h21s * (hmm + h[m + 1][m + 1] - rt1r - rt2r);
+                v[2] = h21s * h[m + 1][m + 2];
+                let r = 1.0 / (v[0].abs() + v[1].abs() + v[2].abs());
+                v[0] *= r;
+                v[1] *= r;
+                v[2] *= r;
+                if m == l {
+                    break;
+                }
+                let lhs = h[m - 1][m].abs() * (v[1].abs() + v[2].abs());
+                let rhs =
+                    ulp * v[0].abs() * (h[m - 1][m - 1].abs() + hmm.abs() + h[m + 1][m + 1].abs());
+                if lhs <= rhs {
+                    break;
+                }
+                m -= 1;
+            }
+
+            // Double-shift QR sweep: introduce the bulge at m and chase it down to i.
+            for k in m..i {
+                let nr = 3.min(i - k + 1);
+                if k > m {
+                    v[0] = h[k - 1][k];
+                    v[1] = h[k - 1][k + 1];
+                    v[2] = if nr == 3 { h[k - 1][k + 2] } else { 0.0 };
+                }
+                let t1 = reflector(nr, &mut v);
+                if k > m {
+                    h[k - 1][k] = v[0];
+                    h[k - 1][k + 1] = 0.0;
+                    if nr == 3 {
+                        h[k - 1][k + 2] = 0.0;
+                    }
+                } else if m > l {
+                    // Not simply a sign flip, in case v[1] and v[2] underflowed (dlahqr).
+                    h[k - 1][k] *= 1.0 - t1;
+                }
+                let v2 = v[1];
+                let t2 = t1 * v2;
+                if nr == 3 {
+                    let v3 = v[2];
+                    let t3 = t1 * v3;
+                    // Rows k..k+3 of columns k..=i.
+                    for (j, col) in h.iter_mut().enumerate() {
+                        if j >= k && j <= i {
+                            let sum = col[k] + v2 * col[k + 1] + v3 * col[k + 2];
+                            col[k] -= sum * t1;
+                            col[k + 1] -= sum * t2;
+                            col[k + 2] -= sum * t3;
+                        }
+                    }
+                    // Columns k..k+3 of rows l..=min(k + 3, i).
+                    let last = (k + 3).min(i);
+                    for r in 0..N {
+                        if r >= l && r <= last {
+                            let sum = h[k][r] + v2 * h[k + 1][r] + v3 * h[k + 2][r];
+                            h[k][r] -= sum * t1;
+                            h[k + 1][r] -= sum * t2;
+                            h[k + 2][r] -= sum * t3;
+                        }
+                    }
+                } else {
+                    for (j, col) in h.iter_mut().enumerate() {
+                        if j >= k && j <= i {
+                            let sum = col[k] + v2 * col[k + 1];
+                            col[k] -= sum * t1;
+                            col[k + 1] -= sum * t2;
+                        }
+                    }
+                    for r in 0..N {
+                        if r >= l && r <= i {
+                            let sum = h[k][r] + v2 * h[k + 1][r];
+                            h[k][r] -= sum * t1;
+                            h[k + 1][r] -= sum * t2;
+                        }
+                    }
+                }
+            }
+            its += 1;
+        };
+        if !converged {
+            let sub = h[i - 1][i].abs();
+            let diag = h[i - 1][i - 1].abs() + h[i][i].abs();
+            return Err(LinalgError::NoConvergence {
+                method: METHOD_QR,
+                iterations: its,
+                residual: if diag > 0.0 { sub / diag } else { sub },
+            });
+        }
+        if l == i {
+            out.push(c64::new(h[i][i] + 0.0, 0.0));
+        } else {
+            let (z1, z2) = eig_2x2(h[i - 1][i - 1], h[i][i - 1], h[i - 1][i], h[i][i]);
+            out.push(z1);
+            out.push(z2);
+        }
+        kdefl = 0;
+        if l == ilo {
+            return Ok(());
+        }
+        i = l - 1;
+    }
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@
 
 use super::{Sq, lu_factor, mul, zeros};
 use crate::dare::{DareInfo, DareMethod, DareParams, DareSolution};
-use crate::{check, dense};
+use crate::dense;
 use faer::{Mat, MatRef, c64};
 
 /// The solution by the fixed-size path, or `None` when the general path must run (see the
@@ -48,19 +48,16 @@ pub(crate) fn dare(
     if n == 0 || n > super::MAX_ORDER || m == 0 || m > n || n > params.compensated_up_to {
         return None;
     }
-    // Shapes, finiteness and symmetry: on any failure the general path reports it.
-    let ok_shape = |x: MatRef<'_, f64>, rows: usize, cols: usize| {
-        x.nrows() == rows && x.ncols() == cols && check::finite("", x).is_ok()
-    };
+    // Shapes here, finiteness and symmetry on the loaded arrays (`Data::valid`): on any
+    // failure the general path reports it.
+    let ok_shape =
+        |x: MatRef<'_, f64>, rows: usize, cols: usize| x.nrows() == rows && x.ncols() == cols;
     if !(ok_shape(a, n, n) && ok_shape(b, n, m) && ok_shape(q, n, n) && ok_shape(r, m, m)) {
         return None;
     }
     if let Some(s) = s
         && !ok_shape(s, n, m)
     {
-        return None;
-    }
-    if check::symmetric("q", q).is_err() || check::symmetric("r", r).is_err() {
         return None;
     }
     match n {
@@ -99,7 +96,7 @@ fn solve_dispatch<const N: usize>(
         // features, detected at run time just above.
         return unsafe { solve_avx2::<N>(a, b, q, r, s, m, params) };
     }
-    solve::<N>(a, b, q, r, s, m, params)
+    solve::<N, false>(a, b, q, r, s, m, params)
 }
 
 /// [`solve`] compiled with AVX2 and FMA instructions.
@@ -114,7 +111,7 @@ fn solve_avx2<const N: usize>(
     m: usize,
     params: &DareParams,
 ) -> Option<DareSolution> {
-    solve::<N>(a, b, q, r, s, m, params)
+    solve::<N, true>(a, b, q, r, s, m, params)
 }
 
 /// Copies a `rows x cols` view into the leading block of an array.
@@ -132,8 +129,18 @@ fn load<const N: usize>(x: MatRef<'_, f64>) -> Sq<N> {
     out
 }
 
+/// `a'` (order 4 with AVX: [`super::transpose4_avx`]).
 #[inline(always)]
 fn transpose<const N: usize>(a: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(a4) = super::as4(a)
+        && std::arch::is_x86_feature_detected!("avx")
+    {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `transpose4_avx` is the `avx` target feature,
+        // detected at run time just above.
+        return super::from4(unsafe { super::transpose4_avx(a4) });
+    }
     let mut t = zeros::<N>();
     for j in 0..N {
         for i in 0..N {
@@ -157,8 +164,24 @@ fn symmetrize<const N: usize>(a: &mut Sq<N>) {
     }
 }
 
+/// 1-norm (largest absolute column sum; the column sums by
+/// [`super::abs_col_sums4_avx`] for order 4 with AVX, the same bits).
 #[inline(always)]
 fn norm1<const N: usize>(a: &Sq<N>) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(a4) = super::as4(a)
+        && std::arch::is_x86_feature_detected!("avx")
+    {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `abs_col_sums4_avx` is the `avx` target
+        // feature, detected at run time just above.
+        let sums = unsafe { super::abs_col_sums4_avx(a4) };
+        let mut best = 0.0_f64;
+        for s in sums {
+            best = best.max(s);
+        }
+        return best;
+    }
     let mut best = 0.0_f64;
     for col in a {
         let mut sum = 0.0;
@@ -310,6 +333,63 @@ fn mul_k<const N: usize>(a: &Sq<N>, b: &Sq<N>, k: usize) -> Sq<N> {
     out
 }
 
+/// [`mul`] without the run-time feature test where `V` says the caller is compiled for
+/// AVX2 (hence AVX): `V` is true only under [`solve_avx2`], entered after the test. The
+/// doubling and the Smith solves run 80 to 90 products and norms a call, and the test
+/// cost about 10 instructions each (callgrind).
+#[inline(always)]
+fn mul_v<const N: usize, const V: bool>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if V && let (Some(a4), Some(b4)) = (super::as4(a), super::as4(b)) {
+        #[allow(unsafe_code)]
+        // SAFETY: `V` is true only under `solve_avx2`, whose caller detected AVX2 and
+        // FMA; AVX2 includes AVX, the only requirement of `mul4_avx`.
+        return super::from4(unsafe { super::mul4_avx::<false>(a4, b4) });
+    }
+    mul(a, b)
+}
+
+/// [`mul_nt`] as [`mul_v`].
+#[inline(always)]
+fn mul_nt_v<const N: usize, const V: bool>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if V && let (Some(a4), Some(b4)) = (super::as4(a), super::as4(b)) {
+        #[allow(unsafe_code)]
+        // SAFETY: as in `mul_v`.
+        return super::from4(unsafe { super::mul4_avx::<true>(a4, b4) });
+    }
+    mul_nt(a, b)
+}
+
+/// [`transpose`] as [`mul_v`].
+#[inline(always)]
+fn transpose_v<const N: usize, const V: bool>(a: &Sq<N>) -> Sq<N> {
+    #[cfg(target_arch = "x86_64")]
+    if V && let Some(a4) = super::as4(a) {
+        #[allow(unsafe_code)]
+        // SAFETY: as in `mul_v`.
+        return super::from4(unsafe { super::transpose4_avx(a4) });
+    }
+    transpose(a)
+}
+
+/// [`norm1`] as [`mul_v`].
+#[inline(always)]
+fn norm1_v<const N: usize, const V: bool>(a: &Sq<N>) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if V && let Some(a4) = super::as4(a) {
+        #[allow(unsafe_code)]
+        // SAFETY: as in `mul_v`.
+        let sums = unsafe { super::abs_col_sums4_avx(a4) };
+        let mut best = 0.0_f64;
+        for s in sums {
+            best = best.max(s);
+        }
+        return best;
+    }
+    norm1(a)
+}
+
 /// The balanced, S-free problem of `crate::dare`: $\hat A$, $\hat Q$, $G = B R^{-1} B^T$.
 struct Transformed<const N: usize> {
     a: Sq<N>,
@@ -364,12 +444,12 @@ fn transform<const N: usize>(
 /// balancing factor and whether $\hat Q$ is positive definite, or `None` for a singular
 /// step.
 #[inline(always)]
-fn doubling<const N: usize>(
+fn doubling<const N: usize, const V: bool>(
     t: &Transformed<N>,
     params: &DareParams,
 ) -> Option<(Sq<N>, usize, f64, bool)> {
-    let qn = norm1(&t.q);
-    let gn = norm1(&t.g);
+    let qn = norm1_v::<N, V>(&t.q);
+    let gn = norm1_v::<N, V>(&t.g);
     let c = if qn > 0.0 && gn > 0.0 {
         (qn / gn).sqrt()
     } else {
@@ -391,7 +471,7 @@ fn doubling<const N: usize>(
     let mut prev_change = f64::INFINITY;
     while iterations < params.max_iterations {
         iterations += 1;
-        let mut w = mul(&gk, &hk);
+        let mut w = mul_v::<N, V>(&gk, &hk);
         for (i, col) in w.iter_mut().enumerate() {
             col[i] += 1.0;
         }
@@ -402,13 +482,13 @@ fn doubling<const N: usize>(
         // [Y1 | Y2] = W^{-1} [A | G], kept by rows (`y1[i]` is row i of Y1): A's rows
         // are the columns of A', and G is exactly symmetric. Products with A' use the
         // stored transpose (axpy form, vectorized).
-        let akt = transpose(&ak);
+        let akt = transpose_v::<N, V>(&ak);
         let mut y1 = akt;
         let mut y2 = gk;
         solve_rows(&w, &piv, &mut y1, &mut y2);
         // G += A Y2 A'.
-        let t1 = mul_nt(&ak, &y2);
-        let inc = mul(&t1, &akt);
+        let t1 = mul_nt_v::<N, V>(&ak, &y2);
+        let inc = mul_v::<N, V>(&t1, &akt);
         for j in 0..N {
             for i in 0..N {
                 gk[j][i] += inc[j][i];
@@ -416,20 +496,20 @@ fn doubling<const N: usize>(
         }
         symmetrize(&mut gk);
         // H += A' H Y1.
-        let t1 = mul_nt(&hk, &y1);
-        let t2 = mul(&akt, &t1);
+        let t1 = mul_nt_v::<N, V>(&hk, &y1);
+        let t2 = mul_v::<N, V>(&akt, &t1);
         for j in 0..N {
             for i in 0..N {
                 hk[j][i] += t2[j][i];
             }
         }
         symmetrize(&mut hk);
-        ak = mul_nt(&ak, &y1);
-        let hn = norm1(&hk);
+        ak = mul_nt_v::<N, V>(&ak, &y1);
+        let hn = norm1_v::<N, V>(&hk);
         let change = if hn > 0.0 {
-            norm1(&t2) / hn
+            norm1_v::<N, V>(&t2) / hn
         } else {
-            norm1(&t2)
+            norm1_v::<N, V>(&t2)
         };
         if !change.is_finite() {
             break;
@@ -440,10 +520,7 @@ fn doubling<const N: usize>(
         if all_zero(&ak) {
             break;
         }
-        if early_stop
-            && change < 1e-3
-            && crate::dare::next_change_bound(ak.as_flattened(), N) <= f64::EPSILON
-        {
+        if early_stop && change < 1e-3 && next_change_bound::<N, V>(&ak) <= f64::EPSILON {
             break;
         }
         prev_change = change;
@@ -456,6 +533,27 @@ fn doubling<const N: usize>(
     }
     symmetrize(&mut x);
     Some((x, iterations, c, early_stop))
+}
+
+/// `crate::dare::next_change_bound` on an array, with the same operations in the same
+/// order (1-norm and largest row sum each summed in index order, the Frobenius norm by
+/// `dense::norm_fro`), hence the same value (tested): that keeps the doubling's stop,
+/// and so its iteration count, that of the general path.
+#[inline(always)]
+fn next_change_bound<const N: usize, const V: bool>(a: &Sq<N>) -> f64 {
+    let norm1 = norm1_v::<N, V>(a);
+    let mut rows = [0.0_f64; N];
+    for col in a {
+        for (s, v) in rows.iter_mut().zip(col) {
+            *s += v.abs();
+        }
+    }
+    let mut row_sums = 0.0_f64;
+    for s in rows {
+        row_sums = row_sums.max(s);
+    }
+    let fro = dense::norm_fro(a.as_flattened());
+    (N as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
 }
 
 /// `[Y1 | Y2] <- W^{-1} [Y1 | Y2]` with the factors of `W`, for right-hand sides stored by
@@ -532,6 +630,42 @@ impl<const N: usize> Data<N> {
             s: s.map(load::<N>),
         }
     }
+}
+
+impl<const N: usize> Data<N> {
+    /// Whether every entry is finite and $Q$ and $R$ pass `check::symmetric` (the same
+    /// test: the largest difference $|x_{ij} - x_{ji}|$ at most $100\, n\, \varepsilon$
+    /// times the largest entry), on the arrays rather than the views (the padding is
+    /// zeros, finite and symmetric).
+    #[inline(always)]
+    fn valid(&self) -> bool {
+        let mut finite = true;
+        for x in [&self.a, &self.b, &self.q, &self.r]
+            .into_iter()
+            .chain(self.s.as_ref())
+        {
+            for v in x.as_flattened() {
+                finite &= v.is_finite();
+            }
+        }
+        finite
+            && symmetric_within_tolerance(&self.q, N)
+            && symmetric_within_tolerance(&self.r, self.m)
+    }
+}
+
+/// `check::symmetric`'s test on the leading `n x n` block of `a` (the rest zeros).
+#[inline(always)]
+fn symmetric_within_tolerance<const N: usize>(a: &Sq<N>, n: usize) -> bool {
+    let mut scale = 0.0_f64;
+    let mut worst = 0.0_f64;
+    for j in 0..N {
+        for i in 0..N {
+            scale = scale.max(a[j][i].abs());
+            worst = worst.max((a[j][i] - a[i][j]).abs());
+        }
+    }
+    worst <= 100.0 * n as f64 * f64::EPSILON * scale
 }
 
 /// What [`evaluate`] leaves: the gain `k` (`m x n`) and the residual matrix.
@@ -868,22 +1002,22 @@ fn compensated_residual<const N: usize, const FMA: bool>(
 /// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
 /// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
 #[inline(always)]
-fn smith_transposed<const N: usize>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
+fn smith_transposed<const N: usize, const V: bool>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
     // X = T X T' + R with T = Ac'.
-    let mut t = transpose(ac);
+    let mut t = transpose_v::<N, V>(ac);
     for _ in 0..64 {
-        let tx = mul(&t, x);
-        let inc = mul_nt(&tx, &t);
-        let inc_norm = norm1(&inc);
+        let tx = mul_v::<N, V>(&t, x);
+        let inc = mul_nt_v::<N, V>(&tx, &t);
+        let inc_norm = norm1_v::<N, V>(&inc);
         for j in 0..N {
             for i in 0..N {
                 x[j][i] += inc[j][i];
             }
         }
-        if inc_norm <= rel_tol * norm1(x) {
+        if inc_norm <= rel_tol * norm1_v::<N, V>(x) {
             break;
         }
-        t = mul(&t, &t);
+        t = mul_v::<N, V>(&t, &t);
         if all_zero(&t) {
             break;
         }
@@ -932,7 +1066,7 @@ fn closed_loop<const N: usize>(d: &Data<N>, k: &Sq<N>) -> Sq<N> {
 }
 
 #[inline(always)]
-fn solve<const N: usize>(
+fn solve<const N: usize, const V: bool>(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
@@ -942,8 +1076,11 @@ fn solve<const N: usize>(
     params: &DareParams,
 ) -> Option<DareSolution> {
     let d = Data::new(a, b, q, r, s, m);
+    if !d.valid() {
+        return None;
+    }
     let t = transform(&d.a, &d.b, &d.q, &d.r, d.s.as_ref(), m)?;
-    let (mut x, iterations, scaling, q_definite) = doubling(&t, params)?;
+    let (mut x, iterations, scaling, q_definite) = doubling::<N, V>(&t, params)?;
     // ||G||_1 bounds the curvature of the Riccati map when Q_hat is positive definite
     // (see `newton_converged`); infinite otherwise, which disables that stop.
     let g_bound = if q_definite {
@@ -959,7 +1096,7 @@ fn solve<const N: usize>(
             let ac = closed_loop(&d, &best.k);
             let mut delta = best.res;
             let res_norm = norm1(&delta);
-            smith_transposed(&mut delta, &ac, SMITH_TOL);
+            smith_transposed::<N, V>(&mut delta, &ac, SMITH_TOL);
             let step_norm = norm1(&delta);
             if step_norm <= 0.25 * f64::EPSILON * norm1(&x) {
                 break;
@@ -1008,7 +1145,10 @@ fn solve<const N: usize>(
     for (j, col) in x.iter().enumerate() {
         xm.col_as_slice_mut(j).copy_from_slice(col);
     }
-    let k = Mat::from_fn(m, N, |i, j| best.k[j][i]);
+    let mut k = Mat::<f64>::zeros(m, N);
+    for (j, col) in best.k.iter().enumerate() {
+        k.col_as_slice_mut(j).copy_from_slice(&col[..m]);
+    }
     Some(DareSolution {
         x: xm,
         k,
@@ -1355,6 +1495,94 @@ pub(crate) mod tests {
         assert_eq!(dekker.0, dispatched.0, "N = {N}, m = {m}");
         assert_eq!(dekker.1.to_bits(), dispatched.1.to_bits());
         assert_eq!(dekker.2.to_bits(), dispatched.2.to_bits());
+    }
+
+    fn bound_agrees<const N: usize>(seed: u64) {
+        let mut stream = crate::eig::tests::Stream(seed);
+        for trial in 0..30 {
+            let scale = [1e-170, 1e-3, 1.0, 1e3, 1e150][trial % 5];
+            let mut a = zeros::<N>();
+            for x in a.as_flattened_mut() {
+                *x = scale * stream.next();
+            }
+            if trial % 7 == 0 {
+                a[0] = [0.0; N];
+            }
+            let want = crate::dare::next_change_bound(a.as_flattened(), N);
+            assert_eq!(
+                next_change_bound::<N, false>(&a).to_bits(),
+                want.to_bits(),
+                "N = {N}, trial {trial}"
+            );
+        }
+    }
+
+    #[test]
+    fn next_change_bound_is_the_general_paths_bit_for_bit() {
+        // Tolerance: none (the same operations), so the doubling stops after the same
+        // step on both paths.
+        bound_agrees::<1>(1);
+        bound_agrees::<2>(2);
+        bound_agrees::<3>(3);
+        bound_agrees::<4>(4);
+        bound_agrees::<5>(5);
+        bound_agrees::<6>(6);
+        bound_agrees::<7>(7);
+        bound_agrees::<8>(8);
+    }
+
+    #[test]
+    fn input_checks_on_the_arrays_decide_as_check_finite_and_symmetric() {
+        // q and r perturbed off symmetry by multiples of check::symmetric's tolerance
+        // (100 n eps max|x|) on either side of it, and non-finite entries anywhere.
+        let (n, m) = (4, 2);
+        let mut stream = crate::eig::tests::Stream(5);
+        let mut next = move || stream.next();
+        let base_q = Mat::from_fn(n, n, |i, j| 1.0 + (i + j) as f64);
+        let base_r = Mat::from_fn(m, m, |i, j| 3.0 + (i * j) as f64);
+        let a = Mat::from_fn(n, n, |_, _| next());
+        let b = Mat::from_fn(n, m, |_, _| next());
+        let s = Mat::from_fn(n, m, |_, _| next());
+        let tol = |x: &Mat<f64>| 100.0 * x.nrows() as f64 * f64::EPSILON * max_abs(x);
+        let mut checked = 0;
+        for factor in [0.0, 0.5, 0.99, 1.01, 2.0, 1e6] {
+            for which in 0..2 {
+                let (mut q, mut r) = (base_q.clone(), base_r.clone());
+                if which == 0 {
+                    q[(2, 1)] += factor * tol(&base_q);
+                } else {
+                    r[(1, 0)] -= factor * tol(&base_r);
+                }
+                for bad in [None, Some(0), Some(1), Some(2), Some(3), Some(4)] {
+                    let mut mats = [a.clone(), b.clone(), q.clone(), r.clone(), s.clone()];
+                    if let Some(k) = bad {
+                        mats[k][(0, 0)] = [f64::NAN, f64::INFINITY][k % 2];
+                    }
+                    let [a, b, q, r, s] = &mats;
+                    let d = Data::<4>::new(
+                        a.as_ref(),
+                        b.as_ref(),
+                        q.as_ref(),
+                        r.as_ref(),
+                        Some(s.as_ref()),
+                        m,
+                    );
+                    let want = mats
+                        .iter()
+                        .all(|x| crate::check::finite("x", x.as_ref()).is_ok())
+                        && crate::check::symmetric("q", q.as_ref()).is_ok()
+                        && crate::check::symmetric("r", r.as_ref()).is_ok();
+                    assert_eq!(
+                        d.valid(),
+                        want,
+                        "factor {factor}, which {which}, bad {bad:?}"
+                    );
+                    checked += usize::from(want);
+                }
+            }
+        }
+        // Both outcomes occur.
+        assert!(checked > 0 && checked < 72, "{checked}");
     }
 
     #[test]

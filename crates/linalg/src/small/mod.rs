@@ -41,6 +41,12 @@ pub(crate) fn mul<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
         // detected at run time just above.
         return from4(unsafe { mul4_avx::<false>(a4, b4) });
     }
+    mul_scalar(a, b)
+}
+
+/// [`mul`] without the vector kernel.
+#[inline(always)]
+pub(crate) fn mul_scalar<const N: usize>(a: &Sq<N>, b: &Sq<N>) -> Sq<N> {
     let mut out = zeros::<N>();
     for j in 0..N {
         for p in 0..N {
@@ -95,6 +101,83 @@ pub(crate) fn mul4_avx<const TRANSPOSED: bool>(a: &Sq<4>, b: &Sq<4>) -> Sq<4> {
         }
     }
     out
+}
+
+/// The transpose of an order-4 matrix with AVX shuffles (exact).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+pub(crate) fn transpose4_avx(a: &Sq<4>) -> Sq<4> {
+    let rows = rows4_avx(a, false);
+    let mut out = [[0.0; 4]; 4];
+    for (o, r) in out.iter_mut().zip(rows) {
+        #[allow(unsafe_code)]
+        // SAFETY: the pointer is that of a `[f64; 4]`, valid for writing four `f64`; the
+        // store has no alignment requirement.
+        unsafe {
+            std::arch::x86_64::_mm256_storeu_pd(o.as_mut_ptr(), r);
+        }
+    }
+    out
+}
+
+/// The column sums of $|a|$ of an order-4 matrix with AVX, each summed in row order from
+/// row 0 (as a scalar loop from 0.0 would: $0 + |a_{0j}| = |a_{0j}|$ exactly), so the
+/// same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+pub(crate) fn abs_col_sums4_avx(a: &Sq<4>) -> [f64; 4] {
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_storeu_pd};
+    let [r0, r1, r2, r3] = rows4_avx(a, true);
+    let sums = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(r0, r1), r2), r3);
+    let mut out = [0.0; 4];
+    #[allow(unsafe_code)]
+    // SAFETY: the pointer is that of a `[f64; 4]`, valid for writing four `f64`; the store
+    // has no alignment requirement.
+    unsafe {
+        _mm256_storeu_pd(out.as_mut_ptr(), sums);
+    }
+    out
+}
+
+/// The rows of an order-4 matrix (of $|a|$ with `abs`) as AVX registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+fn rows4_avx(a: &Sq<4>, abs: bool) -> [std::arch::x86_64::__m256d; 4] {
+    use std::arch::x86_64::{
+        _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_permute2f128_pd,
+        _mm256_set1_epi64x, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+    #[allow(unsafe_code)]
+    // SAFETY: each pointer is that of a `[f64; 4]`, valid for reading four `f64`; the
+    // loads have no alignment requirement.
+    let mut c = unsafe {
+        [
+            _mm256_loadu_pd(a[0].as_ptr()),
+            _mm256_loadu_pd(a[1].as_ptr()),
+            _mm256_loadu_pd(a[2].as_ptr()),
+            _mm256_loadu_pd(a[3].as_ptr()),
+        ]
+    };
+    if abs {
+        let mask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        for x in &mut c {
+            *x = _mm256_and_pd(*x, mask);
+        }
+    }
+    // t0 = (a00, a01, a20, a21)... in (row, column) terms: entries of rows 0 and 2.
+    let t0 = _mm256_unpacklo_pd(c[0], c[1]);
+    let t1 = _mm256_unpackhi_pd(c[0], c[1]);
+    let t2 = _mm256_unpacklo_pd(c[2], c[3]);
+    let t3 = _mm256_unpackhi_pd(c[2], c[3]);
+    [
+        _mm256_permute2f128_pd::<0x20>(t0, t2),
+        _mm256_permute2f128_pd::<0x20>(t1, t3),
+        _mm256_permute2f128_pd::<0x31>(t0, t2),
+        _mm256_permute2f128_pd::<0x31>(t1, t3),
+    ]
 }
 
 /// `a` as an order-4 matrix when `N` is 4 (a no-op then), else `None`.
@@ -224,6 +307,74 @@ pub(crate) fn lu_solve_vec<const N: usize>(lu: &Sq<N>, piv: &[usize; N], x: &mut
         for i in 0..N {
             if i < j {
                 x[i] -= lu[j][i] * xj;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Order-4 matrices with entries of mixed signs and scales, signed zeros, and
+    /// products that round.
+    fn matrices(seed: u64) -> Vec<Sq<4>> {
+        let mut stream = crate::eig::tests::Stream(seed);
+        let mut out = Vec::new();
+        for trial in 0..40 {
+            let scale = [1e-160, 1e-3, 1.0, 3.0, 1e150][trial % 5];
+            let mut a = [[0.0; 4]; 4];
+            for x in a.as_flattened_mut() {
+                *x = scale * stream.next();
+            }
+            if trial % 3 == 0 {
+                a[1][2] = -0.0;
+                a[3][0] = 0.0;
+                a[2] = [-0.0; 4];
+            }
+            out.push(a);
+        }
+        out
+    }
+
+    fn bits(a: &Sq<4>) -> Vec<u64> {
+        a.as_flattened().iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn order_4_vector_kernels_give_the_bits_of_the_scalar_loops() {
+        // Tolerance: none (the same operations; on a CPU without AVX both sides are the
+        // scalar loops). Includes signed zeros (0 + -0 = +0 in both) and overflow.
+        let ms = matrices(11);
+        for (t, a) in ms.iter().enumerate() {
+            let b = &ms[(t * 7 + 3) % ms.len()];
+            assert_eq!(bits(&mul(a, b)), bits(&mul_scalar(a, b)), "mul {t}");
+            let mut bt = [[0.0; 4]; 4];
+            for j in 0..4 {
+                for i in 0..4 {
+                    bt[i][j] = b[j][i];
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx") {
+                #[allow(unsafe_code)]
+                // SAFETY: AVX detected just above.
+                let (nt, tr, sums) = unsafe {
+                    (
+                        mul4_avx::<true>(a, &bt),
+                        transpose4_avx(b),
+                        abs_col_sums4_avx(a),
+                    )
+                };
+                assert_eq!(bits(&nt), bits(&mul_scalar(a, b)), "a (b')' {t}");
+                assert_eq!(bits(&tr), bits(&bt), "transpose {t}");
+                for (j, col) in a.iter().enumerate() {
+                    let mut s = 0.0_f64;
+                    for x in col {
+                        s += x.abs();
+                    }
+                    assert_eq!(sums[j].to_bits(), s.to_bits(), "column sum {t} {j}");
+                }
             }
         }
     }

@@ -170,9 +170,10 @@ impl faer::traits::pulp::WithSimd for Francis<'_> {
 /// scratch `scale`, `v`, `w` of length `n` each: balancing, Hessenberg reduction, Francis
 /// QR, sorting. `out` must be empty.
 ///
-/// Always inlined, so that `crate::small::eig`, which calls it with a compile-time order
-/// and stack arrays, gets the index arithmetic folded; the operations are the same, hence
-/// the same bits, whichever caller.
+/// Always inlined into its two callers. `crate::small::eig` does not call it: it runs the
+/// same steps on a fixed-size array (its own copies of [`balance`] and [`francis_qr`],
+/// this [`hessenberg`] and [`sort_small`]), with the same operations, hence the same
+/// bits (tested there); a change to the algorithm here must be made there too.
 #[inline(always)]
 pub(crate) fn francis_eigenvalues(
     out: &mut Vec<c64>,
@@ -279,7 +280,7 @@ fn norm2(x: &[f64]) -> f64 {
 }
 
 /// Euclidean norm and largest absolute value of a sequence, safe from over- and underflow.
-fn norm_and_max(x: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+pub(crate) fn norm_and_max(x: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let big = x.clone().fold(0.0_f64, |m, v| m.max(v.abs()));
     if big == 0.0 {
         return (0.0, 0.0);
@@ -331,8 +332,10 @@ pub(crate) fn sort_small(out: &mut [c64], moduli: &mut [f64]) {
 /// comparable. Returns `(ilo, ihi)`: every diagonal entry outside the window is an
 /// eigenvalue, and the window holds the others. Only the window is scaled, since nothing
 /// outside it is read afterwards. `scale` (length `n`) is scratch.
+///
+/// `crate::small::eig::balance` is a copy on fixed-size arrays (same operations).
 #[inline(always)]
-pub(crate) fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
+fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
     let swap = |h: &mut [f64], i: usize, j: usize, k: usize, l: usize| {
         // Columns i and j in rows 0..=l, rows i and j in columns k..n.
         for r in 0..=l {
@@ -566,6 +569,8 @@ pub(crate) fn reflector(nr: usize, v: &mut [f64; 3]) -> f64 {
 
 /// Francis double-shift QR on the Hessenberg window `ilo..=ihi` of `h` (LAPACK `dlahqr`,
 /// eigenvalues only); pushes the window's eigenvalues to `out`.
+///
+/// `crate::small::eig::francis_qr` is a copy on fixed-size arrays (same operations).
 #[inline(always)]
 fn francis_qr(
     out: &mut Vec<c64>,

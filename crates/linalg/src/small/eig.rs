@@ -1,12 +1,12 @@
 //! Eigenvalues of a real matrix of order up to [`MAX_ORDER`](super::MAX_ORDER), on stack
 //! arrays: the small-order algorithm of `crate::eig` (LAPACK `dgebal` balancing,
 //! `dgehd2` Hessenberg reduction, `dlahqr` Francis double-shift QR, `dlanv2` 2x2
-//! standardization). Balancing and the reduction are `crate::eig`'s own functions, called
-//! with the order a compile-time constant (they are always inlined, so that the index
-//! arithmetic folds and the workspace lives on the stack); the Francis iteration is
-//! [`francis_qr`], a line-by-line copy of `crate::eig`'s on the array `h[j][i]`, with the
-//! same operations in the same order. Hence the same bits as `crate::eig::eigenvalues`
-//! (tested).
+//! standardization). The Hessenberg reduction is `crate::eig`'s own function, called with
+//! the order a compile-time constant (it is always inlined, so that the index arithmetic
+//! folds and the workspace lives on the stack); balancing and the Francis iteration are
+//! [`balance`] and [`francis_qr`], line-by-line copies of `crate::eig`'s on the array
+//! `h[j][i]`, with the same operations in the same order. Hence the same bits as
+//! `crate::eig::eigenvalues` (tested).
 
 use super::Sq;
 use crate::LinalgError;
@@ -29,7 +29,7 @@ pub(crate) fn eigenvalues<const N: usize>(
     let mut v = [0.0; N];
     let mut w = [0.0; N];
     // As `crate::eig::francis_eigenvalues`.
-    let (ilo, ihi) = crate::eig::balance(hm.as_flattened_mut(), N, &mut scale);
+    let (ilo, ihi) = balance(&mut hm, &mut scale);
     for (j, col) in hm.iter().enumerate() {
         if j < ilo || j > ihi {
             out.push(c64::new(col[j] + 0.0, 0.0));
@@ -43,6 +43,151 @@ pub(crate) fn eigenvalues<const N: usize>(
     }
     crate::eig::sort_small(out, &mut scale);
     Ok(())
+}
+
+/// `crate::eig::balance` (LAPACK `dgebal`, job `'B'`) on a fixed-size array, a
+/// line-by-line copy with the loops over `0..N` and index tests as in [`francis_qr`]: the
+/// same permutations, and the same sums of squares, norms and power-of-two scalings in
+/// the same order, hence the same bits (the eigenvalue tests compare bits). Returns
+/// `(ilo, ihi)`; `scale` is scratch.
+#[inline(always)]
+fn balance<const N: usize>(h: &mut Sq<N>, scale: &mut [f64; N]) -> (usize, usize) {
+    // Columns i and j in rows 0..=l, then rows i and j in columns k..N.
+    let swap = |h: &mut Sq<N>, i: usize, j: usize, k: usize, l: usize| {
+        for r in 0..N {
+            if r <= l {
+                let t = h[i][r];
+                h[i][r] = h[j][r];
+                h[j][r] = t;
+            }
+        }
+        for col in h.iter_mut().skip(k) {
+            col.swap(i, j);
+        }
+    };
+    let (mut k, mut l) = (0usize, N - 1);
+    // Rows with no off-diagonal entry in columns 0..=l: push down.
+    loop {
+        let mut found = None;
+        for i in (0..=l).rev() {
+            if (0..=l).all(|j| j == i || h[j][i] == 0.0) {
+                found = Some(i);
+                break;
+            }
+        }
+        let Some(i) = found else { break };
+        if i != l {
+            swap(h, i, l, k, l);
+        }
+        if l == 0 {
+            return (0, 0);
+        }
+        l -= 1;
+    }
+    // Columns with no off-diagonal entry in rows k..=l: push left.
+    while k < l {
+        let mut found = None;
+        for j in k..=l {
+            if (k..=l).all(|i| i == j || h[j][i] == 0.0) {
+                found = Some(j);
+                break;
+            }
+        }
+        let Some(j) = found else { break };
+        if j != k {
+            swap(h, j, k, k, l);
+        }
+        k += 1;
+    }
+    if k == l {
+        return (k, l);
+    }
+
+    const RADIX: f64 = 2.0;
+    const FACTOR: f64 = 0.95;
+    const TINY: f64 = f64::MIN_POSITIVE / f64::EPSILON;
+    let sfmin1 = f64::MIN_POSITIVE / f64::EPSILON;
+    let sfmax1 = 1.0 / sfmin1;
+    let sfmin2 = sfmin1 * RADIX;
+    let sfmax2 = 1.0 / sfmin2;
+    let window = |x: usize| x >= k && x <= l;
+    for (x, sc) in scale.iter_mut().enumerate() {
+        if window(x) {
+            *sc = 1.0;
+        }
+    }
+    loop {
+        let mut noconv = false;
+        for i in k..=l {
+            // Column i and row i over the window, each summed in index order.
+            let (mut c2, mut r2) = (0.0_f64, 0.0_f64);
+            for x in 0..N {
+                if window(x) {
+                    c2 += h[i][x] * h[i][x];
+                }
+            }
+            for x in 0..N {
+                if window(x) {
+                    r2 += h[x][i] * h[x][i];
+                }
+            }
+            let safe = (TINY..=f64::MAX).contains(&c2) && (TINY..=f64::MAX).contains(&r2);
+            if safe && c2 >= 0.25 * r2 && 0.25 * c2 < r2 {
+                continue;
+            }
+            let (mut c, mut ca) = crate::eig::norm_and_max(h[i][k..=l].iter().copied());
+            let (mut r, mut ra) = crate::eig::norm_and_max((k..=l).map(|j| h[j][i]));
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut g = r / RADIX;
+            let mut f = 1.0_f64;
+            let s = c + r;
+            while c < g && f.max(c).max(ca) < sfmax2 && r.min(g).min(ra) > sfmin2 {
+                f *= RADIX;
+                c *= RADIX;
+                ca *= RADIX;
+                r /= RADIX;
+                g /= RADIX;
+                ra /= RADIX;
+            }
+            g = c / RADIX;
+            while g >= r && r.max(ra) < sfmax2 && f.min(c).min(g).min(ca) > sfmin2 {
+                f /= RADIX;
+                c /= RADIX;
+                g /= RADIX;
+                ca /= RADIX;
+                r *= RADIX;
+                ra *= RADIX;
+            }
+            if c + r >= FACTOR * s {
+                continue;
+            }
+            if f < 1.0 && scale[i] < 1.0 && f * scale[i] <= sfmin1 {
+                continue;
+            }
+            if f > 1.0 && scale[i] > 1.0 && scale[i] >= sfmax1 / f {
+                continue;
+            }
+            scale[i] *= f;
+            noconv = true;
+            let g = 1.0 / f;
+            for x in 0..N {
+                if window(x) {
+                    h[x][i] *= g;
+                }
+            }
+            for x in 0..N {
+                if window(x) {
+                    h[i][x] *= f;
+                }
+            }
+        }
+        if !noconv {
+            break;
+        }
+    }
+    (k, l)
 }
 
 /// `crate::eig::francis_qr` on a fixed-size array (`h[j][i]` is $H_{ij}$): Francis

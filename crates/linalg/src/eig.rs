@@ -211,8 +211,14 @@ extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
 /// Cap on faer's shift count and deflation window (its defaults are 32 and $n/\log_2 n$
 /// for orders 150..590). For eigenvalues only, fewer and smaller sweeps are faster here:
 /// order 256, best of 8 under load, 19.0-20.7 ms with the defaults, 14.4-16.7 ms with
-/// 8..16 shifts and windows; order 400: 92-95 ms against 78-81 ms with 16.
-const MAX_SHIFTS: usize = 16;
+/// 8..16 shifts and windows; order 400: 92-95 ms against 78-81 ms with 16. Measured
+/// again once faer's kernels no longer left the vector registers dirty (closed loop of
+/// `dare/random_n256`, best of 20 interleaved rounds under load 4.7 on 2 cores): the
+/// window is what counts, 11.5-11.6 ms with a cap of 16, 10.3 ms with 10 (8: 10.1-10.3,
+/// 12: 10.4-10.5; 10 shifts with a window of 16: 11.5); order 400: 27.4 ms with 10
+/// against 27.5 with 16. Callgrind, `dare/random_n256`: 623.4 M against 613.5 M
+/// instructions a call.
+const MAX_SHIFTS: usize = 10;
 
 /// Eigenvalues by faer (Hessenberg reduction, multishift QR with aggressive early
 /// deflation, eigenvalues only), sequential, appended to `out` unsorted.

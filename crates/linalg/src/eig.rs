@@ -725,12 +725,23 @@ fn francis_qr(
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..=i {
-                        let c = &mut h[at(k, j)..at(k, j) + 3];
+                    // Rows k..k+2 of columns k..=i: one chunk of the column-major storage
+                    // per column, each starting at row k (the remainder holds the last
+                    // column's three rows), which spares the per-column index arithmetic
+                    // and range checks.
+                    let row3 = |c: &mut [f64]| {
                         let sum = c[0] + v2 * c[1] + v3 * c[2];
                         c[0] -= sum * t1;
                         c[1] -= sum * t2;
                         c[2] -= sum * t3;
+                    };
+                    let mut cols = h[at(k, k)..at(k, i) + 3].chunks_exact_mut(n);
+                    for c in &mut cols {
+                        row3(c);
+                    }
+                    let rest = cols.into_remainder();
+                    if !rest.is_empty() {
+                        row3(rest);
                     }
                     let last = (k + 3).min(i);
                     let (left, right) = h.split_at_mut(at(0, k + 1));
@@ -745,11 +756,18 @@ fn francis_qr(
                         *z -= sum * t3;
                     }
                 } else {
-                    for j in k..=i {
-                        let c = &mut h[at(k, j)..at(k, j) + 2];
+                    let row2 = |c: &mut [f64]| {
                         let sum = c[0] + v2 * c[1];
                         c[0] -= sum * t1;
                         c[1] -= sum * t2;
+                    };
+                    let mut cols = h[at(k, k)..at(k, i) + 2].chunks_exact_mut(n);
+                    for c in &mut cols {
+                        row2(c);
+                    }
+                    let rest = cols.into_remainder();
+                    if !rest.is_empty() {
+                        row2(rest);
                     }
                     let (left, right) = h.split_at_mut(at(0, k + 1));
                     let c0 = &mut left[at(l, k)..=at(i, k)];

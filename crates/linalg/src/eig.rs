@@ -212,8 +212,14 @@ extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
 /// Cap on faer's shift count and deflation window (its defaults are 32 and $n/\log_2 n$
 /// for orders 150..590). For eigenvalues only, fewer and smaller sweeps are faster here:
 /// order 256, best of 8 under load, 19.0-20.7 ms with the defaults, 14.4-16.7 ms with
-/// 8..16 shifts and windows; order 400: 92-95 ms against 78-81 ms with 16.
-const MAX_SHIFTS: usize = 16;
+/// 8..16 shifts and windows; order 400: 92-95 ms against 78-81 ms with 16. Measured
+/// again once faer's kernels no longer left the vector registers dirty (closed loop of
+/// `dare/random_n256`, best of 20 interleaved rounds under load 4.7 on 2 cores): the
+/// window is what counts, 11.5-11.6 ms with a cap of 16, 10.3 ms with 10 (8: 10.1-10.3,
+/// 12: 10.4-10.5; 10 shifts with a window of 16: 11.5); order 400: 27.4 ms with 10
+/// against 27.5 with 16. Callgrind, `dare/random_n256`: 623.4 M against 613.5 M
+/// instructions a call.
+const MAX_SHIFTS: usize = 10;
 
 /// Eigenvalues by faer (Hessenberg reduction, multishift QR with aggressive early
 /// deflation, eigenvalues only), sequential, appended to `out` unsorted.
@@ -731,12 +737,23 @@ fn francis_qr(
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..=i {
-                        let c = &mut h[at(k, j)..at(k, j) + 3];
+                    // Rows k..k+2 of columns k..=i: one chunk of the column-major storage
+                    // per column, each starting at row k (the remainder holds the last
+                    // column's three rows), which spares the per-column index arithmetic
+                    // and range checks.
+                    let row3 = |c: &mut [f64]| {
                         let sum = c[0] + v2 * c[1] + v3 * c[2];
                         c[0] -= sum * t1;
                         c[1] -= sum * t2;
                         c[2] -= sum * t3;
+                    };
+                    let mut cols = h[at(k, k)..at(k, i) + 3].chunks_exact_mut(n);
+                    for c in &mut cols {
+                        row3(c);
+                    }
+                    let rest = cols.into_remainder();
+                    if !rest.is_empty() {
+                        row3(rest);
                     }
                     let last = (k + 3).min(i);
                     let (left, right) = h.split_at_mut(at(0, k + 1));
@@ -751,11 +768,18 @@ fn francis_qr(
                         *z -= sum * t3;
                     }
                 } else {
-                    for j in k..=i {
-                        let c = &mut h[at(k, j)..at(k, j) + 2];
+                    let row2 = |c: &mut [f64]| {
                         let sum = c[0] + v2 * c[1];
                         c[0] -= sum * t1;
                         c[1] -= sum * t2;
+                    };
+                    let mut cols = h[at(k, k)..at(k, i) + 2].chunks_exact_mut(n);
+                    for c in &mut cols {
+                        row2(c);
+                    }
+                    let rest = cols.into_remainder();
+                    if !rest.is_empty() {
+                        row2(rest);
                     }
                     let (left, right) = h.split_at_mut(at(0, k + 1));
                     let c0 = &mut left[at(l, k)..=at(i, k)];

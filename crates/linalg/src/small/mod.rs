@@ -278,7 +278,9 @@ pub(crate) fn lu_factor<const N: usize>(lu: &mut Sq<N>) -> ([usize; N], f64) {
 /// $A^{-1} b$ from the factors of [`lu_factor`]: every right-hand side sees the operations
 /// of `dense::Lu::solve_in_place` on a column in the same order (tested), but each
 /// step updates a whole row at once (vectorized across the `K` right-hand sides, where one
-/// column at a time would be a chain of dependent scalar operations and divisions).
+/// column at a time would be a chain of dependent scalar operations and divisions). The
+/// loops keep their triangular ranges: on `expm/5x5` the `0..N` form that helps
+/// [`lu_factor`] measured about 20 ns slower here.
 #[inline(always)]
 pub(crate) fn lu_solve_rows<const N: usize, const K: usize>(
     lu: &Sq<N>,
@@ -290,12 +292,10 @@ pub(crate) fn lu_solve_rows<const N: usize, const K: usize>(
     }
     for j in 0..N {
         let xj = b[j];
-        for i in 0..N {
-            if i > j {
-                let l = lu[j][i];
-                for (x, y) in b[i].iter_mut().zip(&xj) {
-                    *x -= l * y;
-                }
+        for i in j + 1..N {
+            let l = lu[j][i];
+            for (x, y) in b[i].iter_mut().zip(&xj) {
+                *x -= l * y;
             }
         }
     }
@@ -305,12 +305,10 @@ pub(crate) fn lu_solve_rows<const N: usize, const K: usize>(
             *x /= d;
         }
         let xj = b[j];
-        for i in 0..N {
-            if i < j {
-                let u = lu[j][i];
-                for (x, y) in b[i].iter_mut().zip(&xj) {
-                    *x -= u * y;
-                }
+        for i in 0..j {
+            let u = lu[j][i];
+            for (x, y) in b[i].iter_mut().zip(&xj) {
+                *x -= u * y;
             }
         }
     }

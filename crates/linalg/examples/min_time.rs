@@ -21,8 +21,8 @@ fn min_ns(mut f: impl FnMut()) -> f64 {
     best
 }
 
-fn main() {
-    let what = std::env::args().nth(1).unwrap_or_else(|| "expm".into());
+/// h [[A, B], [0, 0]] of the paper's helicopter at h = 0.4 s (the `expm/5x5` input).
+fn paper_zoh_input() -> Mat<f64> {
     let rows = [
         [0.0, 0.4, 0.0, 0.0, 0.0],
         [0.0, -0.166, 0.0, -0.00444, 2.508],
@@ -36,7 +36,12 @@ fn main() {
         ],
         [0.0; 5],
     ];
-    let m = Mat::from_fn(5, 5, |i, j| rows[i][j]);
+    Mat::from_fn(5, 5, |i, j| rows[i][j])
+}
+
+fn main() {
+    let what = std::env::args().nth(1).unwrap_or_else(|| "expm".into());
+    let m = paper_zoh_input();
     match what.as_str() {
         "expm" => {
             let ns = min_ns(|| {
@@ -68,20 +73,7 @@ fn main() {
 /// The paper's discretized plant (F, G at h = 0.4 s) with Q = I4, R = 0.2, computed here
 /// with this crate's `expm` so that the example needs no other crate.
 fn lqg_plant_free_paper_lqr() -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
-    let rows = [
-        [0.0, 0.4, 0.0, 0.0, 0.0],
-        [0.0, -0.166, 0.0, -0.00444, 2.508],
-        [0.0, 0.0, 0.0, 0.4, 0.0],
-        [
-            3.9240000000000004,
-            -0.572,
-            0.0,
-            -0.007920000000000002,
-            3.9240000000000004,
-        ],
-        [0.0; 5],
-    ];
-    let e = lqg_linalg::expm(Mat::from_fn(5, 5, |i, j| rows[i][j]).as_ref()).unwrap();
+    let e = lqg_linalg::expm(paper_zoh_input().as_ref()).unwrap();
     (
         Mat::from_fn(4, 4, |i, j| e[(i, j)]),
         Mat::from_fn(4, 1, |i, _| e[(i, 4)]),

@@ -16,6 +16,24 @@ use crate::expm::{
 use crate::{LinalgError, check, dense};
 use faer::{Mat, MatRef};
 
+/// `Some(go::<N>(a))` for the order `n` in `1..=8` as a compile-time constant, `None`
+/// otherwise: the one dispatch of the fixed-size entry points.
+macro_rules! by_order {
+    ($n:expr, $go:ident, $a:expr) => {
+        match $n {
+            1 => Some($go::<1>($a)),
+            2 => Some($go::<2>($a)),
+            3 => Some($go::<3>($a)),
+            4 => Some($go::<4>($a)),
+            5 => Some($go::<5>($a)),
+            6 => Some($go::<6>($a)),
+            7 => Some($go::<7>($a)),
+            8 => Some($go::<8>($a)),
+            _ => None,
+        }
+    };
+}
+
 /// $e^A$ and what the run did for a square `a` of order at most
 /// [`MAX_ORDER`](super::MAX_ORDER), with the errors of `crate::expm_with_info` for a
 /// non-finite entry of `a` or of the result; `None` for larger orders. The checks run on
@@ -60,17 +78,7 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), Li
     if a.nrows() != a.ncols() || a.nrows() > super::MAX_ORDER {
         return None;
     }
-    Some(match a.nrows() {
-        1 => go::<1>(a),
-        2 => go::<2>(a),
-        3 => go::<3>(a),
-        4 => go::<4>(a),
-        5 => go::<5>(a),
-        6 => go::<6>(a),
-        7 => go::<7>(a),
-        8 => go::<8>(a),
-        _ => return None,
-    })
+    by_order!(a.nrows(), go, a)
 }
 
 /// The kernel's raw result for a finite `a` of order 1 to 8, without the checks of
@@ -82,17 +90,7 @@ pub(crate) fn expm_unchecked(a: MatRef<'_, f64>) -> Option<(Mat<f64>, ExpmInfo)>
         let (e, info) = expm_dispatch(&m);
         (Mat::from_fn(N, N, |i, j| e[j][i]), info)
     }
-    Some(match a.nrows() {
-        1 => go::<1>(a),
-        2 => go::<2>(a),
-        3 => go::<3>(a),
-        4 => go::<4>(a),
-        5 => go::<5>(a),
-        6 => go::<6>(a),
-        7 => go::<7>(a),
-        8 => go::<8>(a),
-        _ => return None,
-    })
+    by_order!(a.nrows(), go, a)
 }
 
 /// [`expm_fixed`] compiled for AVX2 and FMA where the CPU has them (run-time detection),

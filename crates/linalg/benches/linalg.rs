@@ -2,12 +2,19 @@
 //! `dare/random_n{4,8,16,32,64,128,256,400}`, on the problem files of
 //! `cargo xtask bench-problems` (`target/bench-problems/`), the same matrices the peers
 //! of `cargo xtask bench-compare` time. Goals and measured medians: `docs/performance.md`.
+//!
+//! The `parts/*` ids time, alone, pieces of work that the goals' calls cannot avoid: the
+//! allocation of the returned matrices, the closed-loop eigenvalues a DARE solution must
+//! report, and faer's matrix product at the orders of the large DAREs (the rate the
+//! doubling's products, LU and solves run at, at best). `cargo xtask bench-compare`
+//! sums them into the measured floor of each goal it finds out of reach.
 
 #[path = "../../../xtask/src/bench_compare/problem_file.rs"]
 mod problem_file;
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
-use lqg_linalg::{DareParams, dare, expm};
+use faer::{Accum, Mat, MatRef, Par};
+use lqg_linalg::{DareParams, c64, dare, eigenvalues, expm};
 use std::hint::black_box;
 
 fn bench_expm(c: &mut Criterion) {
@@ -70,5 +77,77 @@ fn bench_dare(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_expm, bench_dare);
+/// `A - B K` of the DARE `(a, b, q, r)`: the closed loop whose eigenvalues the solution
+/// reports.
+fn closed_loop(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Mat<f64> {
+    let sol = dare(a, b, q, r, None, &DareParams::default()).unwrap();
+    a - b * &sol.k
+}
+
+fn bench_parts(c: &mut Criterion) {
+    let mut group = c.benchmark_group("parts");
+    // What `expm` on a 5x5 input and `dare` on the paper (n = 4, m = 1) return: faer
+    // matrices (aligned allocations) and the eigenvalues' vector.
+    group.bench_function("alloc_expm_5x5", |bch| {
+        bch.iter(|| black_box(Mat::<f64>::zeros(black_box(5), 5)))
+    });
+    group.bench_function("alloc_dare_paper", |bch| {
+        bch.iter(|| {
+            let n = black_box(4);
+            black_box((
+                Mat::<f64>::zeros(n, n),
+                Mat::<f64>::zeros(1, n),
+                Vec::<c64>::with_capacity(n),
+            ))
+        })
+    });
+    let p = &problem_file::load("paper");
+    let ac = closed_loop(
+        problem_file::mat(p, "discrete/f").as_ref(),
+        problem_file::mat(p, "discrete/g").as_ref(),
+        problem_file::mat(p, "lqr/q").as_ref(),
+        problem_file::mat(p, "lqr/r").as_ref(),
+    );
+    group.bench_function("eigenvalues_paper", |bch| {
+        bch.iter(|| eigenvalues(black_box(ac.as_ref())).unwrap())
+    });
+    for n in [64, 256] {
+        let v = &problem_file::load(&format!("random_n{n}"));
+        let (a, b) = (problem_file::mat(v, "a"), problem_file::mat(v, "b"));
+        let ac = closed_loop(
+            a.as_ref(),
+            b.as_ref(),
+            problem_file::mat(v, "q").as_ref(),
+            problem_file::mat(v, "r").as_ref(),
+        );
+        if n >= 128 {
+            group.sample_size(10).sampling_mode(SamplingMode::Flat);
+        }
+        group.bench_function(format!("eigenvalues_n{n}"), |bch| {
+            bch.iter(|| eigenvalues(black_box(ac.as_ref())).unwrap())
+        });
+        // C = A Ac on one thread, as the doubling's products run.
+        let mut out = Mat::<f64>::zeros(n, n);
+        group.bench_function(format!("matmul_n{n}"), |bch| {
+            bch.iter(|| {
+                faer::linalg::matmul::matmul(
+                    out.as_mut(),
+                    Accum::Replace,
+                    black_box(a.as_ref()),
+                    ac.as_ref(),
+                    1.0,
+                    Par::Seq,
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_expm, bench_dare, bench_parts);
 criterion_main!(benches);

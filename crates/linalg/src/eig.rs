@@ -71,8 +71,9 @@ pub(crate) const DAT2: f64 = -0.4375;
 /// exceptional shifts every 10 iterations without deflation; at most $30\max(10, n_w)$
 /// iterations for a window of order $n_w$), with 2x2 blocks resolved by the
 /// standardization of LAPACK `dlanv2` (Bai & Demmel 1993). See also Golub & Van Loan,
-/// *Matrix Computations*, 4th ed., algorithms 7.4.2 and 7.5.2. Above order 160, faer's
-/// `eigenvalues`.
+/// *Matrix Computations*, 4th ed., algorithms 7.4.2 and 7.5.2. Orders up to 8 run the
+/// same steps on stack arrays, with the same bits and no allocation but the result's.
+/// Above order 160, faer's `eigenvalues`.
 ///
 /// # Example
 ///
@@ -92,6 +93,9 @@ pub(crate) const DAT2: f64 = -0.4375;
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<c64>, LinalgError> {
     let n = check::square("a", a)?;
     check::finite("a", a)?;
+    if let Some(small) = crate::small::eig::eigenvalues_of(a) {
+        return small;
+    }
     let a = dense::to_vec(a);
     let mut out = Vec::with_capacity(n);
     let mut work = Vec::new();

@@ -11,7 +11,51 @@
 use super::Sq;
 use crate::LinalgError;
 use crate::eig::{DAT1, DAT2, KEXSH, METHOD_QR, eig_2x2, reflector};
-use faer::c64;
+use faer::{MatRef, c64};
+
+/// The eigenvalues of the finite square `a` by [`eigenvalues`] when its order is in
+/// `1..=MAX_ORDER`, `None` otherwise: the fixed-size path of the public
+/// `crate::eigenvalues`, with the same bits as the general routine (tested below).
+pub(crate) fn eigenvalues_of(a: MatRef<'_, f64>) -> Option<Result<Vec<c64>, LinalgError>> {
+    fn go<const N: usize>(a: MatRef<'_, f64>) -> Result<Vec<c64>, LinalgError> {
+        let m: Sq<N> = std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]));
+        let mut out = Vec::with_capacity(N);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            #[allow(unsafe_code)]
+            // SAFETY: the only requirement of `eigenvalues_avx2` is the `avx2` and `fma`
+            // target features, detected at run time just above.
+            unsafe { eigenvalues_avx2(&m, &mut out) }?;
+            return Ok(out);
+        }
+        eigenvalues(&m, &mut out)?;
+        Ok(out)
+    }
+    if a.nrows() != a.ncols() {
+        return None;
+    }
+    match a.nrows() {
+        1 => Some(go::<1>(a)),
+        2 => Some(go::<2>(a)),
+        3 => Some(go::<3>(a)),
+        4 => Some(go::<4>(a)),
+        5 => Some(go::<5>(a)),
+        6 => Some(go::<6>(a)),
+        7 => Some(go::<7>(a)),
+        8 => Some(go::<8>(a)),
+        _ => None,
+    }
+}
+
+/// [`eigenvalues`] compiled with AVX2 and FMA instructions (the same operations, hence the
+/// same bits: Rust never fuses a product and a sum by itself). As compiled inside the
+/// fixed-size DARE path, which runs the same code under the same features.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn eigenvalues_avx2<const N: usize>(a: &Sq<N>, out: &mut Vec<c64>) -> Result<(), LinalgError> {
+    eigenvalues(a, out)
+}
 
 /// Eigenvalues of the finite matrix `a` into `out` (cleared first), sorted as by
 /// `crate::eig::eigenvalues`: decreasing modulus, then real part, then imaginary part.
@@ -411,16 +455,27 @@ mod tests {
     use faer::Mat;
 
     fn check<const N: usize>(a: &Sq<N>, what: &str) {
-        let view = Mat::from_fn(N, N, |i, j| a[j][i]);
-        let want = crate::eigenvalues(view.as_ref()).unwrap();
+        // The general routine on slices (the public `crate::eigenvalues` now takes the
+        // fixed-size path for these orders).
+        let mut want = Vec::new();
+        let mut work = Vec::new();
+        crate::eig::eigenvalues_in_place(&mut want, a.as_flattened(), N, &mut work).unwrap();
         let mut got = Vec::new();
         eigenvalues(a, &mut got).unwrap();
+        let view = Mat::from_fn(N, N, |i, j| a[j][i]);
+        let public = crate::eigenvalues(view.as_ref()).unwrap();
         assert_eq!(got.len(), want.len(), "{what}");
-        for (g, w) in got.iter().zip(&want) {
+        assert_eq!(public.len(), want.len(), "{what}");
+        for ((g, w), p) in got.iter().zip(&want).zip(&public) {
             assert_eq!(
                 (g.re.to_bits(), g.im.to_bits()),
                 (w.re.to_bits(), w.im.to_bits()),
                 "{what}: {g} vs {w}"
+            );
+            assert_eq!(
+                (p.re.to_bits(), p.im.to_bits()),
+                (w.re.to_bits(), w.im.to_bits()),
+                "{what} (public): {p} vs {w}"
             );
         }
     }

@@ -24,7 +24,7 @@ pub const TARGETS: &[BenchTarget] = &[
     BenchTarget {
         package: "lqg-linalg",
         bench: "linalg",
-        filter: r"^(expm/5x5|dare/paper|dare/random_n[0-9]+)$",
+        filter: r"^(expm/5x5|dare/paper|dare/random_n[0-9]+|parts/.*)$",
     },
     BenchTarget {
         package: "lqg-plant",

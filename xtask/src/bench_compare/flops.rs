@@ -51,6 +51,17 @@ pub fn doubling_step(n: usize) -> f64 {
 /// solve, about two doubling steps as `DareParams::refine_uncompensated_above`
 /// documents), the final residual and gain ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$,
 /// $T K$) and the closed-loop eigenvalues.
+/// A lower bound on the flops of `steps` doubling steps of order `n`, for the measured
+/// floors: every step after the first runs at least `W = I + G H`, the LU of `W`, the
+/// solve `Y1 = W^{-1} A` (n right-hand sides), `H Y1`, the symmetric `A' (H Y1)` (half a
+/// product) and `A Y1`; the update of `G` (skipped on the last step) and the first step
+/// (which may be the cheaper low-rank one) are not counted, nor the Newton step, the
+/// transformation or the residual.
+pub fn doubling_floor(n: usize, steps: usize) -> f64 {
+    let per_step = 3.0 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + cube(n);
+    steps.saturating_sub(1) as f64 * per_step
+}
+
 pub fn dare(n: usize, m: usize, steps: usize, newton: usize) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
     let residual = 2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m);
@@ -120,6 +131,18 @@ mod tests {
         let lead = base / 64f64.powi(3);
         assert!(lead > 130.0 && lead < 140.0, "{lead}");
         assert!(dlqe(4, 2, 8, 1) > dare(4, 2, 8, 1));
+    }
+
+    #[test]
+    fn doubling_floor_counts_the_products_every_later_step_runs() {
+        // 3 products (6 n^3), the LU (2/3 n^3), a solve with n right-hand sides (2 n^3)
+        // and half a product (n^3): 29/3 n^3 a step, the first step not counted.
+        let n = 30;
+        let per = doubling_floor(n, 2) / (n as f64).powi(3);
+        assert!((per - 29.0 / 3.0).abs() < 1e-12, "{per}");
+        assert_eq!(doubling_floor(n, 1), 0.0);
+        assert_eq!(doubling_floor(n, 0), 0.0);
+        assert!(doubling_floor(n, 7) < 6.0 * doubling_step(n));
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use std::fmt::Write;
 
+use super::flops;
 use super::problems::{MC_RUNS, SIM_NORMALS_PER_STEP};
 use super::results::{GOALS, MC_ID, Results, SIM_STEPS, Verdict};
 use super::stats::power_fit;
@@ -187,6 +188,85 @@ fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     );
 }
 
+/// The `parts/*` ids summed into each goal's measured floor: (goal, parts, what they are).
+const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
+    (
+        "expm/5x5",
+        &["parts/alloc_expm_5x5"],
+        "the allocation of the returned 5 × 5 faer `Mat` (glibc's aligned-allocation path)",
+    ),
+    (
+        "dare/paper",
+        &["parts/eigenvalues_paper", "parts/alloc_dare_paper"],
+        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK, the fixed-size Francis QR) and the allocation of the returned X, K and eigenvalue vector",
+    ),
+    (
+        "dare/random_n64",
+        &["parts/eigenvalues_n64"],
+        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK)",
+    ),
+    (
+        "dare/random_n256",
+        &["parts/eigenvalues_n256"],
+        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK)",
+    ),
+];
+
+/// The measured floor of a goal's call: the `parts/*` it cannot avoid, timed alone, plus
+/// for the large DAREs the doubling's certain flops (`flops::doubling_floor`) at faer's
+/// measured one-thread product rate at that order (`parts/matmul_n{n}`), an upper bound
+/// on the rate of its products, LU and solves.
+fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
+    let Some((_, parts, what)) = FLOOR_PARTS.iter().find(|(g, _, _)| *g == id) else {
+        return;
+    };
+    let times: Option<Vec<f64>> = parts.iter().map(|p| r.median(p)).collect();
+    let Some(times) = times else {
+        return;
+    };
+    let mut floor: f64 = times.iter().sum();
+    let named: Vec<String> = parts
+        .iter()
+        .zip(&times)
+        .map(|(p, t)| format!("`{p}` {}", fmt_time(*t)))
+        .collect();
+    let mut text = format!("{what}: {}", named.join(" + "));
+    let n = r.info_usize(id, "n");
+    let steps = r.info_usize(id, "iterations");
+    if let (Some(n), Some(steps)) = (n, steps)
+        && n >= 64
+        && let Some(t_mul) = r.median(&format!("parts/matmul_n{n}"))
+    {
+        let rate = flops::gemm(n, n, n) / t_mul;
+        let f = flops::doubling_floor(n, steps);
+        let t = f / rate;
+        floor += t;
+        text.push_str(&format!(
+            "; and the products, LU and solve that each of the {steps} doubling steps but the first certainly runs ({} flops, `flops::doubling_floor`) at faer's measured one-thread product rate at this order (`parts/matmul_n{n}`, {} GFlop/s): {}",
+            fmt_count(f),
+            sig3(rate / 1e9),
+            fmt_time(t)
+        ));
+    }
+    let verdict = if floor >= limit {
+        format!(
+            "{} of the goal: the goal is below what these parts alone take",
+            pct(floor / limit)
+        )
+    } else {
+        format!(
+            "{} of the goal, leaving {} for the rest of the call",
+            pct(floor / limit),
+            fmt_time(limit - floor)
+        )
+    };
+    let _ = writeln!(
+        out,
+        "  - Measured floor, {text}. Together {}, {verdict}.",
+        fmt_time(floor)
+    );
+}
+
 fn limits(out: &mut String, r: &Results, v: &Verdict) {
     let id = v.goal.id;
     let (Some(m), Some(l)) = (v.median_s, v.limit_s) else {
@@ -274,6 +354,7 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     if id == MC_ID || id == "sim/paper_servo_100" {
         sampling_floor(out, r, id, l);
     }
+    measured_floor(out, r, id, l);
     if let Some((_, why)) = super::profile::NOT_PROFILED.iter().find(|(i, _)| *i == id)
         && !r.profiles.is_empty()
     {
@@ -611,6 +692,24 @@ pub fn render(r: &Results) -> String {
             );
         }
     }
+    let parts: Vec<&String> = r.ours.keys().filter(|k| k.starts_with("parts/")).collect();
+    if !parts.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nWork the goals' calls cannot avoid, timed alone (`parts/*`; summed into the measured floors below):\n"
+        );
+        let _ = writeln!(o, "| id | median | spread |");
+        let _ = writeln!(o, "|---|---|---|");
+        for k in parts {
+            let e = &r.ours[k];
+            let _ = writeln!(
+                o,
+                "| `{k}` | {} | ±{:.1} % |",
+                fmt_time(e.median_s),
+                100.0 * e.spread_s / e.median_s
+            );
+        }
+    }
     let _ = writeln!(o);
 
     let _ = writeln!(o, "## Peers\n");
@@ -783,6 +882,34 @@ mod tests {
         // Exponent fits: ours t = 1e-8 n^3, SciPy 3e-8 n^3, numpy step flat.
         assert!(p.contains("| fit, n ≥ 64 | n^3.00 | n^3.00 | – | n^2.00 | n^0.00 | – | – | |"));
         assert!(p.contains("| 64 | 2.62 ms |") && p.contains("| 7 + 0 |"));
+    }
+
+    #[test]
+    fn measured_floors_sum_the_parts() {
+        let mut r = sample();
+        for (id, t) in [
+            ("parts/eigenvalues_paper", 1.2e-6),
+            ("parts/alloc_dare_paper", 0.3e-6),
+            ("parts/eigenvalues_n64", 0.3e-3),
+            // 2 * 64^3 flops in 13.1072 us: 40 GFlop/s.
+            ("parts/matmul_n64", 2.0 * 64f64.powi(3) / 40e9),
+        ] {
+            r.ours
+                .insert(id.into(), crate::bench_compare::results::tests::est(id, t));
+        }
+        let p = render(&r);
+        // dare/paper: 1.2 + 0.3 us against 2 us.
+        assert!(
+            p.contains("`parts/eigenvalues_paper` 1.20 µs + `parts/alloc_dare_paper` 300 ns. Together 1.50 µs, 75 % of the goal, leaving 500 ns for the rest of the call."),
+            "{p}"
+        );
+        // n = 64, 7 steps: 6 * 29/3 * 64^3 flops = 15.2 M at 40 GFlop/s = 380 us, plus
+        // 300 us of eigenvalues.
+        assert!(p.contains("(15.2 M flops, `flops::doubling_floor`)"), "{p}");
+        assert!(p.contains("40.0 GFlop/s): 380 µs. Together 680 µs"), "{p}");
+        assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
+        // expm/5x5 has no part timed in the sample: no floor line.
+        assert!(!p.contains("returned 5 × 5 faer `Mat`"));
     }
 
     #[test]

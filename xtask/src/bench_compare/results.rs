@@ -216,7 +216,7 @@ impl Results {
             .collect()
     }
 
-    fn info_usize(&self, id: &str, key: &str) -> Option<usize> {
+    pub fn info_usize(&self, id: &str, key: &str) -> Option<usize> {
         self.info.get(id)?.get(key)?.as_u64().map(|v| v as usize)
     }
 
@@ -292,7 +292,7 @@ pub(crate) mod tests {
     use super::*;
     use serde_json::json;
 
-    fn est(id: &str, s: f64) -> Estimate {
+    pub(crate) fn est(id: &str, s: f64) -> Estimate {
         Estimate {
             id: id.into(),
             median_s: s,

@@ -14,7 +14,7 @@ mod problem_file;
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use faer::{Accum, Mat, MatRef, Par};
-use lqg_linalg::{DareParams, c64, dare, eigenvalues, expm};
+use lqg_linalg::{DareParams, dare, eigenvalues, expm};
 use std::hint::black_box;
 
 fn bench_expm(c: &mut Criterion) {
@@ -91,19 +91,16 @@ fn closed_loop(
 
 fn bench_parts(c: &mut Criterion) {
     let mut group = c.benchmark_group("parts");
-    // What `expm` on a 5x5 input and `dare` on the paper (n = 4, m = 1) return: faer
-    // matrices (aligned allocations) and the eigenvalues' vector.
+    // The faer matrices (aligned allocations) that `expm` on a 5x5 input and `dare` on
+    // the paper (n = 4, m = 1: X and K) return; the eigenvalues' vector is allocated in
+    // `eigenvalues_paper`.
     group.bench_function("alloc_expm_5x5", |bch| {
         bch.iter(|| black_box(Mat::<f64>::zeros(black_box(5), 5)))
     });
     group.bench_function("alloc_dare_paper", |bch| {
         bch.iter(|| {
             let n = black_box(4);
-            black_box((
-                Mat::<f64>::zeros(n, n),
-                Mat::<f64>::zeros(1, n),
-                Vec::<c64>::with_capacity(n),
-            ))
+            black_box((Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(1, n)))
         })
     });
     let p = &problem_file::load("paper");

@@ -198,7 +198,7 @@ const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
     (
         "dare/paper",
         &["parts/eigenvalues_paper", "parts/alloc_dare_paper"],
-        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK, the fixed-size Francis QR) and the allocation of the returned X, K and eigenvalue vector",
+        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK: its input checks, the fixed-size Francis QR the solver runs, and the returned vector) and the allocation of the returned X and K",
     ),
     (
         "dare/random_n64",

@@ -149,6 +149,23 @@ fn peer_cell(r: &Results, id: &str, peer: &str) -> String {
 /// The time the normals of a closed-loop benchmark take alone at the measured rate of
 /// rand_distr's ziggurat (`noise/standard_normal_ziggurat_x1000`, a tight loop of
 /// 1000 draws), against the goal `limit` (seconds).
+/// `floor` as a share of the goal's `limit`: either what the goal is below (`what` alone),
+/// or what it leaves for `rest`.
+fn share_of_goal(floor: f64, limit: f64, what: &str, rest: &str) -> String {
+    if floor >= limit {
+        format!(
+            "{} of the goal: the goal is below what {what} alone take",
+            pct(floor / limit)
+        )
+    } else {
+        format!(
+            "{} of the goal, leaving {} for {rest}",
+            pct(floor / limit),
+            fmt_time(limit - floor)
+        )
+    }
+}
+
 fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let Some(zig) = r.ours.get("noise/standard_normal_ziggurat_x1000") else {
         return;
@@ -162,18 +179,7 @@ fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let threads = r.threads(id) as f64;
     let draws = steps * SIM_NORMALS_PER_STEP as f64;
     let floor = draws * per_draw / threads;
-    let verdict = if floor >= limit {
-        format!(
-            "{} of the goal: the goal is below what the normals alone take",
-            pct(floor / limit)
-        )
-    } else {
-        format!(
-            "{} of the goal, leaving {} for everything else",
-            pct(floor / limit),
-            fmt_time(limit - floor)
-        )
-    };
+    let verdict = share_of_goal(floor, limit, "the normals", "everything else");
     let _ = writeln!(
         out,
         "  - Normal sampling: {} draws a call ({SIM_NORMALS_PER_STEP} a step) at {:.2} ns a draw{} take {} alone, {verdict}.",
@@ -248,18 +254,7 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             fmt_time(t)
         ));
     }
-    let verdict = if floor >= limit {
-        format!(
-            "{} of the goal: the goal is below what these parts alone take",
-            pct(floor / limit)
-        )
-    } else {
-        format!(
-            "{} of the goal, leaving {} for the rest of the call",
-            pct(floor / limit),
-            fmt_time(limit - floor)
-        )
-    };
+    let verdict = share_of_goal(floor, limit, "these parts", "the rest of the call");
     let _ = writeln!(
         out,
         "  - Measured floor, {text}. Together {}, {verdict}.",
@@ -910,6 +905,17 @@ mod tests {
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));
+        // Parts above the goal: 2.2 + 0.3 us against 2 us.
+        let id = "parts/eigenvalues_paper";
+        r.ours.insert(
+            id.into(),
+            crate::bench_compare::results::tests::est(id, 2.2e-6),
+        );
+        let p = render(&r);
+        assert!(
+            p.contains("Together 2.50 µs, 125 % of the goal: the goal is below what these parts alone take."),
+            "{p}"
+        );
     }
 
     #[test]

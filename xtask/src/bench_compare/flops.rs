@@ -46,11 +46,6 @@ pub fn doubling_step(n: usize) -> f64 {
     6.0 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * (n * n * 2 * n) as f64
 }
 
-/// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps, `newton` Newton steps (each a residual and a Stein
-/// solve, about two doubling steps as `DareParams::refine_uncompensated_above`
-/// documents), the final residual and gain ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$,
-/// $T K$) and the closed-loop eigenvalues.
 /// A lower bound on the flops of `steps` doubling steps of order `n`, for the measured
 /// floors: every step after the first runs at least `W = I + G H`, the LU of `W`, the
 /// solve `Y1 = W^{-1} A` (n right-hand sides), `H Y1`, the symmetric `A' (H Y1)` (half a
@@ -62,6 +57,11 @@ pub fn doubling_floor(n: usize, steps: usize) -> f64 {
     steps.saturating_sub(1) as f64 * per_step
 }
 
+/// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
+/// B^T$), `steps` doubling steps, `newton` Newton steps (each a residual and a Stein
+/// solve, about two doubling steps as `DareParams::refine_uncompensated_above`
+/// documents), the final residual and gain ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$,
+/// $T K$) and the closed-loop eigenvalues.
 pub fn dare(n: usize, m: usize, steps: usize, newton: usize) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
     let residual = 2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m);

@@ -146,9 +146,6 @@ fn peer_cell(r: &Results, id: &str, peer: &str) -> String {
     }
 }
 
-/// The time the normals of a closed-loop benchmark take alone at the measured rate of
-/// rand_distr's ziggurat (`noise/standard_normal_ziggurat_x1000`, a tight loop of
-/// 1000 draws), against the goal `limit` (seconds).
 /// `floor` as a share of the goal's `limit`: either what the goal is below (`what` alone),
 /// or what it leaves for `rest`.
 fn share_of_goal(floor: f64, limit: f64, what: &str, rest: &str) -> String {
@@ -166,6 +163,9 @@ fn share_of_goal(floor: f64, limit: f64, what: &str, rest: &str) -> String {
     }
 }
 
+/// The time the normals of a closed-loop benchmark take alone at the measured rate of
+/// rand_distr's ziggurat (`noise/standard_normal_ziggurat_x1000`, a tight loop of
+/// 1000 draws), against the goal `limit` (seconds).
 fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let Some(zig) = r.ours.get("noise/standard_normal_ziggurat_x1000") else {
         return;

@@ -35,17 +35,7 @@ pub(crate) fn eigenvalues_of(a: MatRef<'_, f64>) -> Option<Result<Vec<c64>, Lina
     if a.nrows() != a.ncols() {
         return None;
     }
-    match a.nrows() {
-        1 => Some(go::<1>(a)),
-        2 => Some(go::<2>(a)),
-        3 => Some(go::<3>(a)),
-        4 => Some(go::<4>(a)),
-        5 => Some(go::<5>(a)),
-        6 => Some(go::<6>(a)),
-        7 => Some(go::<7>(a)),
-        8 => Some(go::<8>(a)),
-        _ => None,
-    }
+    by_order!(a.nrows(), go, a)
 }
 
 /// [`eigenvalues`] compiled with AVX2 and FMA instructions (the same operations, hence the

@@ -16,24 +16,6 @@ use crate::expm::{
 use crate::{LinalgError, check, dense};
 use faer::{Mat, MatRef};
 
-/// `Some(go::<N>(a))` for the order `n` in `1..=8` as a compile-time constant, `None`
-/// otherwise: the one dispatch of the fixed-size entry points.
-macro_rules! by_order {
-    ($n:expr, $go:ident, $a:expr) => {
-        match $n {
-            1 => Some($go::<1>($a)),
-            2 => Some($go::<2>($a)),
-            3 => Some($go::<3>($a)),
-            4 => Some($go::<4>($a)),
-            5 => Some($go::<5>($a)),
-            6 => Some($go::<6>($a)),
-            7 => Some($go::<7>($a)),
-            8 => Some($go::<8>($a)),
-            _ => None,
-        }
-    };
-}
-
 /// $e^A$ and what the run did for a square `a` of order at most
 /// [`MAX_ORDER`](super::MAX_ORDER), with the errors of `crate::expm_with_info` for a
 /// non-finite entry of `a` or of the result; `None` for larger orders. The checks run on

@@ -11,6 +11,24 @@
 //! present they run a copy compiled with those features (wider vectors; Rust never fuses a
 //! product and a sum by itself, so the operations and bits are the same).
 
+/// `Some(go::<N>(a))` for the order `n` in `1..=8` as a compile-time constant, `None`
+/// otherwise: the one dispatch of the fixed-size entry points.
+macro_rules! by_order {
+    ($n:expr, $go:ident, $a:expr) => {
+        match $n {
+            1 => Some($go::<1>($a)),
+            2 => Some($go::<2>($a)),
+            3 => Some($go::<3>($a)),
+            4 => Some($go::<4>($a)),
+            5 => Some($go::<5>($a)),
+            6 => Some($go::<6>($a)),
+            7 => Some($go::<7>($a)),
+            8 => Some($go::<8>($a)),
+            _ => None,
+        }
+    };
+}
+
 pub(crate) mod dare;
 pub(crate) mod eig;
 pub(crate) mod expm;

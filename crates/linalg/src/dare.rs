@@ -605,36 +605,46 @@ fn doubling(
     };
     let mut iterations = 0;
     let mut prev_change = f64::INFINITY;
-    // A rank-m G_0 makes the first step cheap (Woodbury) when H_0 is definite.
-    if early_stop
-        && 3 * p.m <= n
-        && n >= LOW_RANK_FROM
-        && params.max_iterations > 0
-        && let Some(change) = low_rank_first_step(p, t, c, w)
-    {
-        iterations = 1;
-        prev_change = change;
-    }
+    // G_0 = c B_t' B_t has rank m, G_k at most rank m 2^k: while that rank is small and
+    // H_k definite, the step runs in Woodbury form on a factor of G (`LowRankStep`).
+    let mut factor = (early_stop && 3 * p.m <= n && n >= LOW_RANK_FROM).then(|| {
+        let sc = c.sqrt();
+        let mut f = vec![0.0; n * p.m];
+        for j in 0..p.m {
+            for i in 0..n {
+                f[i + j * n] = sc * t.bt[j + i * p.m];
+            }
+        }
+        (f, p.m)
+    });
     while iterations < params.max_iterations {
         iterations += 1;
-        // W = I + G H.
-        dense::gemm(&mut w.w, false, 1.0, &w.gk, Op::N, &w.hk, Op::N, n, n, n);
-        for i in 0..n {
-            w.w[i + i * n] += 1.0;
-        }
-        let ratio = w.lu.refactor(&w.w, n);
-        if !(ratio > f64::EPSILON) {
-            return Err(LinalgError::Singular {
-                name: "i + g h (doubling)",
-                pivot_ratio: ratio,
-            });
-        }
-        // Y1 = W^{-1} A. G's update (with Y2 = W^{-1} G) comes after the convergence
-        // tests, so the last step, whose G nobody reads, skips it (a solve with n
-        // right-hand sides and two products, a third of the step).
+        let low_rank = factor
+            .take()
+            .and_then(|(f, r)| LowRankStep::new(f, r, &w.hk, n));
+        // Y1 = (I + G H)^{-1} A. G's update (in the general step with Y2 = W^{-1} G)
+        // comes after the convergence tests, so the last step, whose G nobody reads,
+        // skips it (a solve with n right-hand sides and two products, a third of the
+        // general step).
         let (y1, y2) = w.rhs.split_at_mut(nn);
-        y1.copy_from_slice(&w.ak);
-        w.lu.solve_in_place(y1, n);
+        if let Some(step) = &low_rank {
+            step.solve_a(&w.ak, y1, n);
+        } else {
+            // W = I + G H.
+            dense::gemm(&mut w.w, false, 1.0, &w.gk, Op::N, &w.hk, Op::N, n, n, n);
+            for i in 0..n {
+                w.w[i + i * n] += 1.0;
+            }
+            let ratio = w.lu.refactor(&w.w, n);
+            if !(ratio > f64::EPSILON) {
+                return Err(LinalgError::Singular {
+                    name: "i + g h (doubling)",
+                    pivot_ratio: ratio,
+                });
+            }
+            y1.copy_from_slice(&w.ak);
+            w.lu.solve_in_place(y1, n);
+        }
         // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
         // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
@@ -671,11 +681,20 @@ fn doubling(
         if iterations == params.max_iterations {
             break;
         }
-        // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
-        y2.copy_from_slice(&w.gk);
-        w.lu.solve_in_place(y2, n);
-        dense::gemm(&mut w.t2, false, 1.0, &w.t1, Op::N, y2, Op::N, n, n, n);
-        gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
+        if let Some(step) = low_rank {
+            // G += (A F) M^{-1} (A F)' with the old A; its factor has twice the rank.
+            let r = 2 * step.r;
+            let f = step.update_g(&w.t1, &mut w.gk, n);
+            if 2 * r <= n {
+                factor = Some((f, r));
+            }
+        } else {
+            // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
+            y2.copy_from_slice(&w.gk);
+            w.lu.solve_in_place(y2, n);
+            dense::gemm(&mut w.t2, false, 1.0, &w.t1, Op::N, y2, Op::N, n, n, n);
+            gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
+        }
     }
     let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
     for i in 0..n {
@@ -689,68 +708,69 @@ fn doubling(
     })
 }
 
-/// The first doubling step by the Sherman-Morrison-Woodbury formula, for $G_0 = c\,B_t^T B_t$
-/// of rank $m \le n / 3$ and $H_0 = \hat Q / c \succ 0$: with $P = H_0 B_c$, $B_c = \sqrt c\,
-/// B_t^T$ and $M = I_m + B_c^T P \succ 0$ ($m \times m$, eigenvalues at least one),
-/// $(I + G_0 H_0)^{-1} = I - B_c M^{-1} P^T$, so
-/// $Y_1 = A - B_c M^{-1} P^T A$ and $A Y_2 A^T = (A B_c) M^{-1} (A B_c)^T$: about
-/// $6 n^3$ flops at $m = n/4$ against $14.7 n^3$ for the general step (which needs an
-/// $n \times n$ LU and a solve with $2n$ right-hand sides). Updates `w.ak`, `w.gk`, `w.hk`
-/// as the general step does and returns the relative change of $H$, or `None` (nothing
-/// changed) if $M$ is not numerically positive definite.
-fn low_rank_first_step(p: &Problem, t: &Transformed, c: f64, w: &mut Work) -> Option<f64> {
-    let (n, m) = (p.n, p.m);
-    let nn = n * n;
-    // Bc = sqrt(c) bt' (n x m).
-    let sc = c.sqrt();
-    let mut bc = vec![0.0; n * m];
-    for j in 0..m {
-        for i in 0..n {
-            bc[i + j * n] = sc * t.bt[j + i * m];
+/// A doubling step by the Sherman-Morrison-Woodbury formula, for $G = F F^T$ with `F`
+/// `n x r` of small rank $r$ and $H \succ 0$: with $P = H F$ and $M = I_r + F^T P \succ 0$
+/// ($r \times r$, eigenvalues at least one), $(I + G H)^{-1} = I - F M^{-1} P^T$, so
+/// $Y_1 = A - F M^{-1} P^T A$ and $A Y_2 A^T = (A F) M^{-1} (A F)^T = U^T U$ with
+/// $U = L^{-1} (A F)^T$, $M = L L^T$; the next $G$ is then $[F, U^T] [F, U^T]^T$, of rank
+/// $2r$. About $5 n^3 + 8 n^2 r + 5 n r^2$ flops against $14.7 n^3$ for the general step
+/// (an $n \times n$ LU and solves with $2n$ right-hand sides): $7.3 n^3$ at $r = n/4$,
+/// $10.3 n^3$ at $r = n/2$. The caller runs the rest of the step (the updates of $H$
+/// and $A$ from $Y_1$) as in the general step.
+struct LowRankStep {
+    /// `F`, `n x r`.
+    f: Vec<f64>,
+    r: usize,
+    /// `P = H F`, `n x r`.
+    p: Vec<f64>,
+    /// The Cholesky factorization of `M`.
+    m: SpdSolver,
+}
+
+impl LowRankStep {
+    /// Forms `P` and factors `M`; `None` if `M` is not numerically positive definite (then
+    /// the general step runs).
+    fn new(f: Vec<f64>, r: usize, h: &[f64], n: usize) -> Option<Self> {
+        let mut p = vec![0.0; n * r];
+        dense::gemm(&mut p, false, 1.0, h, Op::N, &f, Op::N, n, r, n);
+        let mut mm = vec![0.0; r * r];
+        dense::gemm(&mut mm, false, 1.0, &f, Op::T, &p, Op::N, r, r, n);
+        for i in 0..r {
+            mm[i + i * r] += 1.0;
         }
+        dense::symmetrize_in_place(&mut mm, r);
+        let m = SpdSolver::new(&mm, r)?;
+        Some(Self { f, r, p, m })
     }
-    let mut pm = vec![0.0; n * m];
-    dense::gemm(&mut pm, false, 1.0, &w.hk, Op::N, &bc, Op::N, n, m, n);
-    let mut mm = vec![0.0; m * m];
-    dense::gemm(&mut mm, false, 1.0, &bc, Op::T, &pm, Op::N, m, m, n);
-    for i in 0..m {
-        mm[i + i * m] += 1.0;
+
+    /// $Y_1 = A - F M^{-1} P^T A$ into `y1` (`n x n`).
+    fn solve_a(&self, a: &[f64], y1: &mut [f64], n: usize) {
+        let r = self.r;
+        let mut pa = vec![0.0; r * n];
+        dense::gemm(&mut pa, false, 1.0, &self.p, Op::T, a, Op::N, r, n, n);
+        self.m.solve_in_place(&mut pa, n);
+        y1.copy_from_slice(a);
+        dense::gemm(y1, true, -1.0, &self.f, Op::N, &pa, Op::N, n, n, r);
     }
-    dense::symmetrize_in_place(&mut mm, m);
-    let llt = SpdSolver::new(&mm, m)?;
-    // Y1 = A - Bc M^{-1} P'A, into the first half of rhs.
-    let mut pa = vec![0.0; m * n];
-    dense::gemm(&mut pa, false, 1.0, &pm, Op::T, &w.ak, Op::N, m, n, n);
-    llt.solve_in_place(&mut pa, n);
-    let (y1, rest) = w.rhs.split_at_mut(nn);
-    y1.copy_from_slice(&w.ak);
-    dense::gemm(y1, true, -1.0, &bc, Op::N, &pa, Op::N, n, n, m);
-    // G += (A Bc) M^{-1} (A Bc)'.
-    let mut ab = vec![0.0; n * m];
-    dense::gemm(&mut ab, false, 1.0, &w.ak, Op::N, &bc, Op::N, n, m, n);
-    let z = &mut rest[..m * n];
-    for j in 0..n {
-        for i in 0..m {
-            z[i + j * m] = ab[j + i * n];
+
+    /// $G \mathrel{+}= U^T U$ with the step's old `a`; returns the factor $[F, U^T]$ of the
+    /// new $G$ (`n x 2r`).
+    fn update_g(self, a: &[f64], g: &mut [f64], n: usize) -> Vec<f64> {
+        let r = self.r;
+        // U = L^{-1} F' A' (r x n).
+        let mut u = vec![0.0; r * n];
+        dense::gemm(&mut u, false, 1.0, &self.f, Op::T, a, Op::T, r, n, n);
+        self.m.solve_lower_in_place(&mut u, n);
+        gemm_symmetric(g, true, 1.0, &u, Op::T, &u, Op::N, n, r);
+        let mut f = self.f;
+        f.resize(2 * n * r, 0.0);
+        for j in 0..r {
+            for i in 0..n {
+                f[n * r + i + j * n] = u[j + i * r];
+            }
         }
+        f
     }
-    llt.solve_in_place(z, n);
-    gemm_symmetric(&mut w.gk, true, 1.0, &ab, Op::N, z, Op::N, n, m);
-    // H += A' H Y1; A = A Y1.
-    let y1 = &w.rhs[..nn];
-    dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
-    gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
-    for i in 0..nn {
-        w.hk[i] += w.t2[i];
-    }
-    if n < FAER_THRESHOLD {
-        dense::symmetrize_in_place(&mut w.hk, n);
-    }
-    dense::gemm(&mut w.t1, false, 1.0, &w.ak, Op::N, y1, Op::N, n, n, n);
-    std::mem::swap(&mut w.ak, &mut w.t1);
-    let hn = dense::norm1(&w.hk, n, n);
-    let d = dense::norm1(&w.t2, n, n);
-    Some(if hn > 0.0 { d / hn } else { d })
 }
 
 /// Cholesky solver of a small symmetric positive definite system: our kernels below
@@ -770,6 +790,22 @@ impl SpdSolver {
             let llt = MatRef::from_column_major_slice(a, m, m).llt(faer::Side::Lower);
             dense::end_faer_simd();
             llt.ok().map(Self::Large)
+        }
+    }
+
+    /// Overwrites the `m x nrhs` matrix `b` with $L^{-1} b$, $A = L L^T$.
+    fn solve_lower_in_place(&self, b: &mut [f64], nrhs: usize) {
+        match self {
+            Self::Small { l, m } => solve_lower(l, *m, b, nrhs),
+            Self::Large(llt) => {
+                let m = llt.L().nrows();
+                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                    llt.L(),
+                    faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
+                    faer::Par::Seq,
+                );
+                dense::end_faer_simd();
+            }
         }
     }
 
@@ -808,8 +844,9 @@ const HANDOVER_TO_NEWTON: f64 = 1e-6;
 /// always runs, with the compensated residual, from a converged doubling.
 const HANDOVER_FROM: usize = 64;
 
-/// Order from which the first doubling step uses the Woodbury form
-/// ([`low_rank_first_step`]). Below it the general step, with its kernels specialized for
+/// Order from which the first doubling steps use the Woodbury form ([`LowRankStep`]):
+/// the first when $3m \le n$, the next while the rank of $G$ ($m 2^k$) is at most $n/2$.
+/// Below it the general step, with its kernels specialized for
 /// orders 2..=8, is cheaper: `dare/paper` (n = 4, m = 1) takes 161.7 k instructions with
 /// the Woodbury step and 159.1 k without (callgrind).
 const LOW_RANK_FROM: usize = 8;
@@ -1617,10 +1654,16 @@ mod tests {
     }
 
     #[test]
-    fn low_rank_first_step_matches_the_general_step() {
-        // Against the step formed with faer's dense inverse of I + G H; tolerance 1e-13
-        // relative (Frobenius) for A, G and H, both below and above FAER_THRESHOLD.
-        for n in [12, 40] {
+    fn woodbury_steps_match_the_dense_doubling() {
+        // The first k doubling steps (k = 1, 2, 3: two in Woodbury form, G of rank m and
+        // 2m, then a general step) against the recurrences evaluated with faer's dense
+        // inverse of I + G H, at orders below and above FAER_THRESHOLD, with the factor's
+        // Cholesky on both paths. Tolerance 1e-12 relative (Frobenius) for A and X: the
+        // rounding of either side grows with n and k, and the general step alone is as far
+        // from this reference (measured at n = 128, k = 3: A 5.1e-13 with the general
+        // steps only, 4.8e-13 with the Woodbury steps; 1.0e-14 and 8.2e-15 at n = 12). A
+        // wrong factor or update is off by O(1).
+        for n in [12, 40, 128] {
             let (a, b) = benchmark_system(n);
             let m = b.ncols();
             let q = Mat::from_fn(n, n, |i, j| {
@@ -1633,39 +1676,39 @@ mod tests {
             let r = Mat::from_fn(m, m, |i, j| if i == j { 1.5 } else { 0.2 });
             let p = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
             let t = p.transform().unwrap();
-            let c = 0.7;
             let mut w = Work::new(n, m);
-            w.ak.copy_from_slice(&t.a);
-            for i in 0..n * n {
-                w.gk[i] = c * t.g[i];
-                w.hk[i] = t.q[i] / c;
+            let c = doubling(&p, &t, &DareParams::default(), &mut w)
+                .unwrap()
+                .scaling;
+            let mut ak = dense::to_mat(&t.a, n, n);
+            let mut gk = dense::to_mat(&t.g, n, n) * c;
+            let mut hk = dense::to_mat(&t.q, n, n) / c;
+            for k in 1..=3 {
+                let params = DareParams {
+                    max_iterations: k,
+                    ..DareParams::default()
+                };
+                let mut w = Work::new(n, m);
+                let d = doubling(&p, &t, &params, &mut w).unwrap();
+                assert_eq!(d.iterations, k);
+                let mut winv = Mat::<f64>::identity(n, n);
+                faer::linalg::solvers::Solve::solve_in_place(
+                    &(Mat::<f64>::identity(n, n) + &gk * &hk).partial_piv_lu(),
+                    winv.as_mut(),
+                );
+                let next_a = &ak * &winv * &ak;
+                let next_g = &gk + &ak * &winv * &gk * ak.transpose();
+                let next_h = &hk + ak.transpose() * &hk * &winv * &ak;
+                (ak, gk, hk) = (next_a, next_g, next_h);
+                let want_x = &hk * c;
+                for (name, got, want) in [
+                    ("a", dense::to_mat(&w.ak, n, n), &ak),
+                    ("x", dense::to_mat(&d.x, n, n), &want_x),
+                ] {
+                    let err = (&got - want).norm_l2() / want.norm_l2();
+                    assert!(err <= 1e-12, "n={n} k={k} {name}: {err:e}");
+                }
             }
-            let (a0, g0, h0) = (
-                dense::to_mat(&w.ak, n, n),
-                dense::to_mat(&w.gk, n, n),
-                dense::to_mat(&w.hk, n, n),
-            );
-            let change = low_rank_first_step(&p, &t, c, &mut w).unwrap();
-            let mut winv = Mat::<f64>::identity(n, n);
-            faer::linalg::solvers::Solve::solve_in_place(
-                &(Mat::<f64>::identity(n, n) + &g0 * &h0).partial_piv_lu(),
-                winv.as_mut(),
-            );
-            let want_a = &a0 * &winv * &a0;
-            let want_g = &g0 + &a0 * &winv * &g0 * a0.transpose();
-            let want_h = &h0 + a0.transpose() * &h0 * &winv * &a0;
-            for (name, got, want) in [
-                ("a", &w.ak, &want_a),
-                ("g", &w.gk, &want_g),
-                ("h", &w.hk, &want_h),
-            ] {
-                let got = dense::to_mat(got, n, n);
-                let err = (&got - want).norm_l2() / want.norm_l2();
-                assert!(err <= 1e-13, "n={n} {name}: {err:e}");
-            }
-            let want_change = dense::norm1(&dense::to_vec((&want_h - &h0).as_ref()), n, n)
-                / dense::norm1(&dense::to_vec(want_h.as_ref()), n, n);
-            assert!((change - want_change).abs() <= 1e-12 * want_change);
         }
     }
 

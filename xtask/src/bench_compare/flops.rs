@@ -47,14 +47,20 @@ pub fn doubling_step(n: usize) -> f64 {
 }
 
 /// A lower bound on the flops of `steps` doubling steps of order `n`, for the measured
-/// floors: every step after the first runs at least `W = I + G H`, the LU of `W`, the
-/// solve `Y1 = W^{-1} A` (n right-hand sides), `H Y1`, the symmetric `A' (H Y1)` (half a
-/// product) and `A Y1`; the update of `G` (skipped on the last step) and the first step
-/// (which may be the cheaper low-rank one) are not counted, nor the Newton step, the
-/// transformation or the residual.
+/// floors. The first step is not counted (it may be the cheap Woodbury one). The second
+/// may run in Woodbury form too (while the rank of $G$ is at most $n/2$), so only the
+/// updates of $H$ and $A$ that both forms run are counted for it: `H Y1`, the symmetric
+/// `A' (H Y1)` (half a product) and `A Y1`, $5 n^3$. Every later step also runs
+/// `W = I + G H`, the LU of `W` and the solve `Y1 = W^{-1} A` (n right-hand sides):
+/// $29/3\, n^3$. The update of `G` (skipped on the last step), the Newton step, the
+/// transformation and the residual are not counted.
 pub fn doubling_floor(n: usize, steps: usize) -> f64 {
-    let per_step = 3.0 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + cube(n);
-    steps.saturating_sub(1) as f64 * per_step
+    let updates = 2.0 * gemm(n, n, n) + cube(n);
+    let general = updates + gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n);
+    match steps {
+        0 | 1 => 0.0,
+        _ => updates + (steps - 2) as f64 * general,
+    }
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
@@ -135,10 +141,14 @@ mod tests {
 
     #[test]
     fn doubling_floor_counts_the_products_every_later_step_runs() {
-        // 3 products (6 n^3), the LU (2/3 n^3), a solve with n right-hand sides (2 n^3)
-        // and half a product (n^3): 29/3 n^3 a step, the first step not counted.
+        // The second step: 2 products and half a product (5 n^3). Each later one: 3
+        // products (6 n^3), the LU (2/3 n^3), a solve with n right-hand sides (2 n^3) and
+        // half a product (n^3), 29/3 n^3. The first step is not counted.
         let n = 30;
-        let per = doubling_floor(n, 2) / (n as f64).powi(3);
+        let n3 = (n as f64).powi(3);
+        let second = doubling_floor(n, 2) / n3;
+        assert!((second - 5.0).abs() < 1e-12, "{second}");
+        let per = (doubling_floor(n, 3) - doubling_floor(n, 2)) / n3;
         assert!((per - 29.0 / 3.0).abs() < 1e-12, "{per}");
         assert_eq!(doubling_floor(n, 1), 0.0);
         assert_eq!(doubling_floor(n, 0), 0.0);

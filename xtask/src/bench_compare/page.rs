@@ -248,7 +248,7 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         let t = f / rate;
         floor += t;
         text.push_str(&format!(
-            "; and the products, LU and solve that each of the {steps} doubling steps but the first certainly runs ({} flops, `flops::doubling_floor`) at faer's measured one-thread product rate at this order (`parts/matmul_n{n}`, {} GFlop/s): {}",
+            "; and the products, LU and solves that the {steps} doubling steps certainly run ({} flops, `flops::doubling_floor`: the updates of H and A from the second step on, and W = I + GH, its LU and the solve for A from the third) at faer's measured one-thread product rate at this order (`parts/matmul_n{n}`, {} GFlop/s): {}",
             fmt_count(f),
             sig3(rate / 1e9),
             fmt_time(t)
@@ -898,10 +898,10 @@ mod tests {
             p.contains("`parts/eigenvalues_paper` 1.20 µs + `parts/alloc_dare_paper` 300 ns. Together 1.50 µs, 75 % of the goal, leaving 500 ns for the rest of the call."),
             "{p}"
         );
-        // n = 64, 7 steps: 6 * 29/3 * 64^3 flops = 15.2 M at 40 GFlop/s = 380 us, plus
-        // 300 us of eigenvalues.
-        assert!(p.contains("(15.2 M flops, `flops::doubling_floor`)"), "{p}");
-        assert!(p.contains("40.0 GFlop/s): 380 µs. Together 680 µs"), "{p}");
+        // n = 64, 7 steps: (5 + 5 * 29/3) * 64^3 flops = 14.0 M at 40 GFlop/s = 350 us,
+        // plus 300 us of eigenvalues.
+        assert!(p.contains("(14.0 M flops, `flops::doubling_floor`:"), "{p}");
+        assert!(p.contains("40.0 GFlop/s): 350 µs. Together 650 µs"), "{p}");
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));

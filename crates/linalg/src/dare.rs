@@ -642,8 +642,7 @@ fn doubling(
                     pivot_ratio: ratio,
                 });
             }
-            y1.copy_from_slice(&w.ak);
-            w.lu.solve_in_place(y1, n);
+            w.lu.solve_into(&w.ak, y1, n);
         }
         // H += A' H Y1 (symmetric: H Y1 = H (I + G H)^{-1} A and H (I + G H)^{-1} is
         // symmetric); the increment is kept in t2 to measure it.
@@ -690,8 +689,7 @@ fn doubling(
             }
         } else {
             // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
-            y2.copy_from_slice(&w.gk);
-            w.lu.solve_in_place(y2, n);
+            w.lu.solve_into(&w.gk, y2, n);
             dense::gemm(&mut w.t2, false, 1.0, &w.t1, Op::N, y2, Op::N, n, n, n);
             gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
         }

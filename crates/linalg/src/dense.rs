@@ -313,6 +313,31 @@ impl LargeLu {
     }
 }
 
+impl LargeLu {
+    /// `dst = A^{-1} src` (`n x nrhs`), with the row permutation applied while copying:
+    /// one pass over the right-hand sides where a copy and [`LargeLu::solve_in_place`]
+    /// (whose permutation goes through faer's scratch and back) make three. The same
+    /// triangular solves, so the same bits.
+    fn solve_into(&self, src: &[f64], dst: &mut [f64], nrhs: usize) {
+        let n = self.n;
+        let dst = &mut dst[..n * nrhs];
+        for (d, s) in dst.chunks_exact_mut(n).zip(src.chunks_exact(n)) {
+            for (x, &p) in d.iter_mut().zip(&self.fwd) {
+                *x = s[p];
+            }
+        }
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
+        let mut rhs = MatMut::from_column_major_slice_mut(dst, n, nrhs);
+        faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(
+            lu,
+            rhs.as_mut(),
+            Par::Seq,
+        );
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(lu, rhs, Par::Seq);
+        end_faer_simd();
+    }
+}
+
 impl Lu {
     /// Factors the `n x n` matrix `a` (consumed as workspace for small orders).
     ///
@@ -367,6 +392,18 @@ impl Lu {
         }
         lu.copy_from_slice(&a[..n * n]);
         factor_small(lu, piv, n)
+    }
+
+    /// `dst = A^{-1} src` for `n x nrhs` matrices; the bits of copying `src` to `dst` and
+    /// calling [`Lu::solve_in_place`], with fewer passes over memory for large orders.
+    pub(crate) fn solve_into(&self, src: &[f64], dst: &mut [f64], nrhs: usize) {
+        match self {
+            Lu::Large(lu) => lu.solve_into(src, dst, nrhs),
+            Lu::Small { .. } => {
+                dst.copy_from_slice(src);
+                self.solve_in_place(dst, nrhs);
+            }
+        }
     }
 
     /// Overwrites the `n x nrhs` matrix `b` with `A^{-1} b`.
@@ -771,6 +808,34 @@ mod tests {
             for (u, v) in b.iter().zip(&x) {
                 assert!((u - v).abs() < 1e-12, "n = {n}");
             }
+        }
+    }
+
+    #[test]
+    fn solve_into_gives_the_bits_of_copy_and_solve() {
+        // Orders on both paths, with row exchanges (no diagonal dominance).
+        for &n in &[3usize, 30, 64, 100] {
+            let a: Vec<f64> = (0..n * n)
+                .map(|k| ((k * 7919) % 101) as f64 / 50.0 - 1.0)
+                .collect();
+            let nrhs = n + 3;
+            let b: Vec<f64> = (0..n * nrhs).map(|k| (k as f64 * 0.37).sin()).collect();
+            let mut lu = Lu::Small {
+                n: 0,
+                lu: Vec::new(),
+                piv: Vec::new(),
+            };
+            lu.refactor(&a, n);
+            let mut want = b.clone();
+            lu.solve_in_place(&mut want, nrhs);
+            let mut got = vec![f64::NAN; n * nrhs];
+            lu.solve_into(&b, &mut got, nrhs);
+            assert!(
+                got.iter()
+                    .zip(&want)
+                    .all(|(u, v)| u.to_bits() == v.to_bits()),
+                "n = {n}"
+            );
         }
     }
 

@@ -220,11 +220,22 @@ pub(crate) fn gemm_symmetric(
     mirror_lower(c, n);
 }
 
-/// Copies the strictly lower triangle of the square matrix `a` onto its upper triangle.
+/// Copies the strictly lower triangle of the square matrix `a` onto its upper triangle,
+/// in 8 x 8 tiles: the writes of a tile touch 8 cache lines, where a whole column's
+/// writes, one per column of `a`, conflict in the cache at power-of-two orders (order
+/// 256: 37 us against 71 us column by column, minimum of 300 runs; order 400 and below
+/// 128 about the same).
 fn mirror_lower(a: &mut [f64], n: usize) {
-    for j in 0..n {
-        for i in j + 1..n {
-            a[j + i * n] = a[i + j * n];
+    const TILE: usize = 8;
+    for j0 in (0..n).step_by(TILE) {
+        let j1 = (j0 + TILE).min(n);
+        for i0 in (j0..n).step_by(TILE) {
+            let i1 = (i0 + TILE).min(n);
+            for j in j0..j1 {
+                for i in i0.max(j + 1)..i1 {
+                    a[j + i * n] = a[i + j * n];
+                }
+            }
         }
     }
 }
@@ -349,6 +360,25 @@ mod tests {
         (0..n * n)
             .map(|k| 0.8 / n as f64 * ((seed + 3.0 * k as f64).sin() + 0.3))
             .collect()
+    }
+
+    #[test]
+    fn mirror_lower_copies_the_lower_triangle() {
+        for n in [1, 7, 8, 9, 30, 64] {
+            let mut a = test_matrix(n, 0.3);
+            let orig = a.clone();
+            mirror_lower(&mut a, n);
+            for j in 0..n {
+                for i in 0..n {
+                    let want = if i >= j {
+                        orig[i + j * n]
+                    } else {
+                        orig[j + i * n]
+                    };
+                    assert_eq!(a[i + j * n].to_bits(), want.to_bits(), "n={n} ({i}, {j})");
+                }
+            }
+        }
     }
 
     #[test]

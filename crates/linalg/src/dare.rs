@@ -711,10 +711,10 @@ fn doubling(
 /// ($r \times r$, eigenvalues at least one), $(I + G H)^{-1} = I - F M^{-1} P^T$, so
 /// $Y_1 = A - F M^{-1} P^T A$ and $A Y_2 A^T = (A F) M^{-1} (A F)^T = U^T U$ with
 /// $U = L^{-1} (A F)^T$, $M = L L^T$; the next $G$ is then $[F, U^T] [F, U^T]^T$, of rank
-/// $2r$. About $5 n^3 + 8 n^2 r + 5 n r^2$ flops against $14.7 n^3$ for the general step
-/// (an $n \times n$ LU and solves with $2n$ right-hand sides): $7.3 n^3$ at $r = n/4$,
-/// $10.3 n^3$ at $r = n/2$. The caller runs the rest of the step (the updates of $H$
-/// and $A$ from $Y_1$) as in the general step.
+/// $2r$. About $5 n^3 + 9 n^2 r + 5 n r^2$ flops against $14.7 n^3$ for the general step
+/// (an $n \times n$ LU and solves with $2n$ right-hand sides): $7.6 n^3$ at $r = n/4$,
+/// $10.8 n^3$ at $r = n/2$. The caller runs the rest of the step (the updates of $H$
+/// and $A$ from $Y_1$, $5 n^3$ of those flops) as in the general step.
 struct LowRankStep {
     /// `F`, `n x r`.
     f: Vec<f64>,

@@ -38,12 +38,63 @@ pub fn expm(n: usize, degree: usize, squarings: u32) -> Option<f64> {
     Some(products as f64 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n))
 }
 
-/// One step of the structure-preserving doubling for the DARE of order `n`:
-/// $W = I + G H$ (a product), its LU, $W^{-1} [A, G]$ (`2n` right-hand sides),
-/// $G \mathrel{+}= A Y_2 A^T$ and $H \mathrel{+}= A^T H Y_1$ (two products each) and
-/// $A \leftarrow A Y_1$: $16\tfrac{2}{3} n^3$.
-pub fn doubling_step(n: usize) -> f64 {
-    6.0 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * (n * n * 2 * n) as f64
+/// One general step of the structure-preserving doubling for the DARE of order `n`:
+/// $W = I + G H$ (a product), its LU, $Y_1 = W^{-1} A$, $H \mathrel{+}= A^T (H Y_1)$ (a
+/// product and a symmetric one, half a product), $A \leftarrow A Y_1$, and unless
+/// `last`, $Y_2 = W^{-1} G$ and $G \mathrel{+}= (A Y_2) A^T$ (a product and a symmetric
+/// one): $14\tfrac{2}{3} n^3$, or $9\tfrac{2}{3} n^3$ for the last step.
+pub fn doubling_step(n: usize, last: bool) -> f64 {
+    let updates = 2.0 * gemm(n, n, n) + cube(n);
+    let step = gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + updates;
+    if last {
+        step
+    } else {
+        step + 2.0 * cube(n) + gemm(n, n, n) + cube(n)
+    }
+}
+
+/// One doubling step in the Woodbury form of `lqg_linalg`'s `LowRankStep`, for $G = F
+/// F^T$ with `F` `n x r`: $P = H F$, $M = I + F^T P$ and its Cholesky factor,
+/// $Y_1 = A - F M^{-1} (P^T A)$, the updates of $H$ and $A$ as in [`doubling_step`], and
+/// unless `last`, $U = L^{-1} (A F)^T$ and $G \mathrel{+}= U^T U$:
+/// $5 n^3 + 6 n^2 r + 4 n r^2 + r^3/3$, and $3 n^2 r + n r^2$ for $G$.
+pub fn woodbury_step(n: usize, r: usize, last: bool) -> f64 {
+    let (nf, rf) = (n as f64, r as f64);
+    let step = 2.0 * gemm(n, n, n)
+        + cube(n)
+        + gemm(n, r, n)
+        + gemm(r, r, n)
+        + cube(r) / 3.0
+        + gemm(r, n, n)
+        + 2.0 * nf * rf * rf
+        + gemm(n, n, r);
+    if last {
+        step
+    } else {
+        step + gemm(r, n, n) + nf * rf * rf + nf * nf * rf
+    }
+}
+
+/// The flops of `steps` doubling steps as `lqg_linalg::dare` runs them on order `n` with
+/// `m` inputs and a positive definite $\hat Q$ (every benchmark problem: $Q = I$, no
+/// cross weight): above order 8 (the fixed-size path has only the general step) the
+/// first step in Woodbury form when $3m \le n$, the second too when $4m \le n$ (rank
+/// $2m \le n/2$), the others general; the last step skips $G$'s update. These rules
+/// repeat `dare.rs`'s (`LOW_RANK_FROM`, the `factor` of `doubling`); a change there must
+/// be made here.
+pub fn doubling(n: usize, m: usize, steps: usize) -> f64 {
+    let first = n > 8 && 3 * m <= n;
+    let second = first && 4 * m <= n;
+    (1..=steps)
+        .map(|k| {
+            let last = k == steps;
+            match k {
+                1 if first => woodbury_step(n, m, last),
+                2 if second => woodbury_step(n, 2 * m, last),
+                _ => doubling_step(n, last),
+            }
+        })
+        .sum()
 }
 
 /// A lower bound on the flops of `steps` doubling steps of order `n`, for the measured
@@ -64,17 +115,18 @@ pub fn doubling_floor(n: usize, steps: usize) -> f64 {
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps, `newton` Newton steps (each a residual and a Stein
-/// solve, about two doubling steps as `DareParams::refine_uncompensated_above`
-/// documents), the final residual and gain ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$,
-/// $T K$) and the closed-loop eigenvalues.
+/// B^T$), `steps` doubling steps ([`doubling`]), `newton` Newton steps (each a residual
+/// and a Stein solve, counted as two general doubling steps: the solver does not report
+/// its Smith steps, which at $n = 256$ make the Newton step about $27 n^3$ against the
+/// $29\tfrac{1}{3} n^3$ counted), the final residual and gain ($XA$, $A^T X A$, $XB$,
+/// $B^T X B$, $A^T X B$, $T K$) and the closed-loop eigenvalues.
 pub fn dare(n: usize, m: usize, steps: usize, newton: usize) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
     let residual = 2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m);
     let eig = 10.0 * cube(n);
     transform
-        + steps as f64 * doubling_step(n)
-        + newton as f64 * 2.0 * doubling_step(n)
+        + doubling(n, m, steps)
+        + newton as f64 * 2.0 * doubling_step(n, false)
         + residual
         + eig
 }
@@ -123,19 +175,46 @@ mod tests {
     }
 
     #[test]
-    fn doubling_step_is_sixteen_and_two_thirds_n_cubed() {
-        let n = 30;
-        assert!((doubling_step(n) / (n as f64).powi(3) - 50.0 / 3.0).abs() < 1e-12);
+    fn doubling_steps_count_what_they_run() {
+        let n = 64;
+        let n3 = (n as f64).powi(3);
+        let per = |f: f64| f / n3;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        // General: 14 2/3 n^3, 9 2/3 n^3 without G's update.
+        assert!((per(doubling_step(n, false)) - 44.0 / 3.0).abs() < 1e-12);
+        assert!((per(doubling_step(n, true)) - 29.0 / 3.0).abs() < 1e-12);
+        // Woodbury at r = n/4: 5 + 6/4 + 4/16 + 1/192, and 3/4 + 1/16 for G.
+        let w = 5.0 + 1.5 + 0.25 + 1.0 / 192.0;
+        assert!((per(woodbury_step(n, 16, true)) - w).abs() < 1e-12);
+        assert!((per(woodbury_step(n, 16, false)) - w - 0.8125).abs() < 1e-12);
+        // dare/random_n64's 6 steps: Woodbury (r = 16), Woodbury (r = 32), three general,
+        // the last general without G.
+        let want = woodbury_step(n, 16, false)
+            + woodbury_step(n, 32, false)
+            + 3.0 * doubling_step(n, false)
+            + doubling_step(n, true);
+        assert!(close(doubling(n, 16, 6), want));
+        // Only the second form is general when 4m > n; both when 3m > n or n <= 8.
+        assert!(close(
+            doubling(n, 20, 3),
+            woodbury_step(n, 20, false) + doubling_step(n, false) + doubling_step(n, true)
+        ));
+        let general_two = |n| doubling_step(n, false) + doubling_step(n, true);
+        assert!(close(doubling(n, 22, 2), general_two(n)));
+        assert!(close(doubling(8, 2, 2), general_two(8)));
+        assert_eq!(doubling(n, 16, 0), 0.0);
     }
 
     #[test]
     fn dare_grows_with_steps_and_order() {
         let base = dare(64, 16, 7, 0);
-        assert!((dare(64, 16, 8, 0) - base - doubling_step(64)).abs() < 1e-6);
-        assert!((dare(64, 16, 7, 1) - base - 2.0 * doubling_step(64)).abs() < 1e-6);
-        // Dominated by the n^3 terms: 7 steps + residual + eigenvalues ~ 130.7 n^3.
+        // One more step: the old last step updates G, the new one does not.
+        assert!((dare(64, 16, 8, 0) - base - doubling_step(64, false)).abs() < 1e-6);
+        assert!((dare(64, 16, 7, 1) - base - 2.0 * doubling_step(64, false)).abs() < 1e-6);
+        // Dominated by the n^3 terms: 7 steps (86.7) + residual (6.1) + eigenvalues (10)
+        // + transformation (0.6) ~ 103.4 n^3.
         let lead = base / 64f64.powi(3);
-        assert!(lead > 130.0 && lead < 140.0, "{lead}");
+        assert!(lead > 103.0 && lead < 104.0, "{lead}");
         assert!(dlqe(4, 2, 8, 1) > dare(4, 2, 8, 1));
     }
 
@@ -152,7 +231,9 @@ mod tests {
         assert!((per - 29.0 / 3.0).abs() < 1e-12, "{per}");
         assert_eq!(doubling_floor(n, 1), 0.0);
         assert_eq!(doubling_floor(n, 0), 0.0);
-        assert!(doubling_floor(n, 7) < 6.0 * doubling_step(n));
+        // A lower bound on what the solver runs, with and without the Woodbury steps.
+        assert!(doubling_floor(n, 7) < doubling(n, n / 4, 7));
+        assert!(doubling_floor(n, 7) < doubling(n, n, 7));
     }
 
     #[test]

@@ -609,11 +609,10 @@ fn doubling(
     // H_k definite, the step runs in Woodbury form on a factor of G (`LowRankStep`).
     let mut factor = (early_stop && 3 * p.m <= n && n >= LOW_RANK_FROM).then(|| {
         let sc = c.sqrt();
-        let mut f = vec![0.0; n * p.m];
+        // Room for the second step's factor, of twice the rank.
+        let mut f = Vec::with_capacity(2 * n * p.m);
         for j in 0..p.m {
-            for i in 0..n {
-                f[i + j * n] = sc * t.bt[j + i * p.m];
-            }
+            f.extend((0..n).map(|i| sc * t.bt[j + i * p.m]));
         }
         (f, p.m)
     });
@@ -628,7 +627,7 @@ fn doubling(
         // general step).
         let (y1, y2) = w.rhs.split_at_mut(nn);
         if let Some(step) = &low_rank {
-            step.solve_a(&w.ak, y1, n);
+            step.solve_a(&w.ak, y1, &mut w.t2, n);
         } else {
             // W = I + G H.
             dense::gemm(&mut w.w, false, 1.0, &w.gk, Op::N, &w.hk, Op::N, n, n, n);
@@ -681,12 +680,12 @@ fn doubling(
             break;
         }
         if let Some(step) = low_rank {
-            // G += (A F) M^{-1} (A F)' with the old A; its factor has twice the rank.
+            // G += (A F) M^{-1} (A F)' with the old A; its factor has twice the rank, and
+            // serves the next step while that rank is at most n / 2.
             let r = 2 * step.r;
-            let f = step.update_g(&w.t1, &mut w.gk, n);
-            if 2 * r <= n {
-                factor = Some((f, r));
-            }
+            factor = step
+                .update_g(&w.t1, &mut w.gk, &mut w.t2, n, 2 * r <= n)
+                .map(|f| (f, r));
         } else {
             // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
             w.lu.solve_into(&w.gk, y2, n);
@@ -741,33 +740,39 @@ impl LowRankStep {
         Some(Self { f, r, p, m })
     }
 
-    /// $Y_1 = A - F M^{-1} P^T A$ into `y1` (`n x n`).
-    fn solve_a(&self, a: &[f64], y1: &mut [f64], n: usize) {
+    /// $Y_1 = A - F M^{-1} P^T A$ into `y1` (`n x n`); `scratch` holds at least `r n`.
+    fn solve_a(&self, a: &[f64], y1: &mut [f64], scratch: &mut [f64], n: usize) {
         let r = self.r;
-        let mut pa = vec![0.0; r * n];
-        dense::gemm(&mut pa, false, 1.0, &self.p, Op::T, a, Op::N, r, n, n);
-        self.m.solve_in_place(&mut pa, n);
+        let pa = &mut scratch[..r * n];
+        dense::gemm(pa, false, 1.0, &self.p, Op::T, a, Op::N, r, n, n);
+        self.m.solve_in_place(pa, n);
         y1.copy_from_slice(a);
-        dense::gemm(y1, true, -1.0, &self.f, Op::N, &pa, Op::N, n, n, r);
+        dense::gemm(y1, true, -1.0, &self.f, Op::N, pa, Op::N, n, n, r);
     }
 
-    /// $G \mathrel{+}= U^T U$ with the step's old `a`; returns the factor $[F, U^T]$ of the
-    /// new $G$ (`n x 2r`).
-    fn update_g(self, a: &[f64], g: &mut [f64], n: usize) -> Vec<f64> {
+    /// $G \mathrel{+}= U^T U$ with the step's old `a` (`scratch` holds at least `r n`);
+    /// with `factor`, returns the factor $[F, U^T]$ of the new $G$ (`n x 2r`).
+    fn update_g(
+        self,
+        a: &[f64],
+        g: &mut [f64],
+        scratch: &mut [f64],
+        n: usize,
+        factor: bool,
+    ) -> Option<Vec<f64>> {
         let r = self.r;
         // U = L^{-1} F' A' (r x n).
-        let mut u = vec![0.0; r * n];
-        dense::gemm(&mut u, false, 1.0, &self.f, Op::T, a, Op::T, r, n, n);
-        self.m.solve_lower_in_place(&mut u, n);
-        gemm_symmetric(g, true, 1.0, &u, Op::T, &u, Op::N, n, r);
-        let mut f = self.f;
-        f.resize(2 * n * r, 0.0);
-        for j in 0..r {
-            for i in 0..n {
-                f[n * r + i + j * n] = u[j + i * r];
+        let u = &mut scratch[..r * n];
+        dense::gemm(u, false, 1.0, &self.f, Op::T, a, Op::T, r, n, n);
+        self.m.solve_lower_in_place(u, n);
+        gemm_symmetric(g, true, 1.0, u, Op::T, u, Op::N, n, r);
+        factor.then(|| {
+            let mut f = self.f;
+            for j in 0..r {
+                f.extend((0..n).map(|i| u[j + i * r]));
             }
-        }
-        f
+            f
+        })
     }
 }
 
@@ -1657,12 +1662,13 @@ mod tests {
         // The first k doubling steps (k = 1, 2, 3: two in Woodbury form, G of rank m and
         // 2m, then a general step) against the recurrences evaluated with faer's dense
         // inverse of I + G H, at orders below and above FAER_THRESHOLD, with the factor's
-        // Cholesky on both paths. Tolerance 1e-12 relative (Frobenius) for A and X: the
-        // rounding of either side grows with n and k, and the general step alone is as far
-        // from this reference (measured at n = 128, k = 3: A 5.1e-13 with the general
-        // steps only, 4.8e-13 with the Woodbury steps; 1.0e-14 and 8.2e-15 at n = 12). A
-        // wrong factor or update is off by O(1).
-        for n in [12, 40, 128] {
+        // Cholesky on both paths. Checked: A and X after k steps, and G after k - 1 (the
+        // last step skips its update). Tolerance, relative (Frobenius): 1e-13 up to
+        // n = 40, 1e-12 at n = 128, where the rounding of either side has grown and the
+        // general steps alone are as far from this reference (measured at k = 3: A
+        // 5.1e-13 with the general steps only, 4.8e-13 with the Woodbury steps; at
+        // n = 40, 6.8e-14 and 6.6e-14). A wrong factor or update is off by O(1).
+        for (n, tol) in [(12, 1e-13), (40, 1e-13), (128, 1e-12)] {
             let (a, b) = benchmark_system(n);
             let m = b.ncols();
             let q = Mat::from_fn(n, n, |i, j| {
@@ -1698,14 +1704,16 @@ mod tests {
                 let next_a = &ak * &winv * &ak;
                 let next_g = &gk + &ak * &winv * &gk * ak.transpose();
                 let next_h = &hk + ak.transpose() * &hk * &winv * &ak;
-                (ak, gk, hk) = (next_a, next_g, next_h);
+                let prev_g = std::mem::replace(&mut gk, next_g);
+                (ak, hk) = (next_a, next_h);
                 let want_x = &hk * c;
                 for (name, got, want) in [
                     ("a", dense::to_mat(&w.ak, n, n), &ak),
                     ("x", dense::to_mat(&d.x, n, n), &want_x),
+                    ("g", dense::to_mat(&w.gk, n, n), &prev_g),
                 ] {
                     let err = (&got - want).norm_l2() / want.norm_l2();
-                    assert!(err <= 1e-12, "n={n} k={k} {name}: {err:e}");
+                    assert!(err <= tol, "n={n} k={k} {name}: {err:e}");
                 }
             }
         }

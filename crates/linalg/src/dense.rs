@@ -311,9 +311,7 @@ impl LargeLu {
         );
         end_faer_simd();
     }
-}
 
-impl LargeLu {
     /// `dst = A^{-1} src` (`n x nrhs`), with the row permutation applied while copying:
     /// one pass over the right-hand sides where a copy and [`LargeLu::solve_in_place`]
     /// (whose permutation goes through faer's scratch and back) make three. The same

@@ -38,14 +38,19 @@ pub fn expm(n: usize, degree: usize, squarings: u32) -> Option<f64> {
     Some(products as f64 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n))
 }
 
+/// The updates of $H$ and $A$ from $Y_1$ that every doubling step runs, in either form:
+/// `H Y1`, the symmetric `A' (H Y1)` (half a product) and `A Y1`, $5 n^3$.
+fn h_and_a_updates(n: usize) -> f64 {
+    2.0 * gemm(n, n, n) + cube(n)
+}
+
 /// One general step of the structure-preserving doubling for the DARE of order `n`:
 /// $W = I + G H$ (a product), its LU, $Y_1 = W^{-1} A$, $H \mathrel{+}= A^T (H Y_1)$ (a
 /// product and a symmetric one, half a product), $A \leftarrow A Y_1$, and unless
 /// `last`, $Y_2 = W^{-1} G$ and $G \mathrel{+}= (A Y_2) A^T$ (a product and a symmetric
 /// one): $14\tfrac{2}{3} n^3$, or $9\tfrac{2}{3} n^3$ for the last step.
 pub fn doubling_step(n: usize, last: bool) -> f64 {
-    let updates = 2.0 * gemm(n, n, n) + cube(n);
-    let step = gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + updates;
+    let step = gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + h_and_a_updates(n);
     if last {
         step
     } else {
@@ -60,8 +65,7 @@ pub fn doubling_step(n: usize, last: bool) -> f64 {
 /// $5 n^3 + 6 n^2 r + 4 n r^2 + r^3/3$, and $3 n^2 r + n r^2$ for $G$.
 pub fn woodbury_step(n: usize, r: usize, last: bool) -> f64 {
     let (nf, rf) = (n as f64, r as f64);
-    let step = 2.0 * gemm(n, n, n)
-        + cube(n)
+    let step = h_and_a_updates(n)
         + gemm(n, r, n)
         + gemm(r, r, n)
         + cube(r) / 3.0
@@ -106,11 +110,9 @@ pub fn doubling(n: usize, m: usize, steps: usize) -> f64 {
 /// $29/3\, n^3$. The update of `G` (skipped on the last step), the Newton step, the
 /// transformation and the residual are not counted.
 pub fn doubling_floor(n: usize, steps: usize) -> f64 {
-    let updates = 2.0 * gemm(n, n, n) + cube(n);
-    let general = updates + gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n);
     match steps {
         0 | 1 => 0.0,
-        _ => updates + (steps - 2) as f64 * general,
+        _ => h_and_a_updates(n) + (steps - 2) as f64 * doubling_step(n, true),
     }
 }
 

@@ -69,6 +69,7 @@ pub enum DareMethod {
 
 /// What [`dare`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct DareInfo {
     /// The algorithm.
     pub method: DareMethod,
@@ -76,6 +77,14 @@ pub struct DareInfo {
     pub iterations: usize,
     /// Newton steps that were accepted (each lowered the residual).
     pub refinement_steps: usize,
+    /// Smith doubling steps of the Newton refinement, summed over its Stein solves (one
+    /// for each step tried, accepted or not; each Smith step is two or three products of
+    /// order $n$). Zero when the refinement did not run.
+    pub smith_steps: usize,
+    /// Residual evaluations (each forms the gain and the residual matrix, about
+    /// $5 n^3$ flops, more in compensated arithmetic): one for the doubling's result and
+    /// one for each Newton candidate.
+    pub residual_evaluations: usize,
     /// The factor $c$ the weights were balanced by: the doubling solved for $X / c$ with
     /// $Q / c$ and $c\,B R^{-1} B^T$.
     pub scaling: f64,
@@ -1121,6 +1130,8 @@ fn finish(
     let mut x = d.x;
     let compensated = n <= params.compensated_up_to;
     let mut residual = evaluate(p, &x, w, compensated)?;
+    let mut residual_evaluations = 1;
+    let mut smith_steps = 0;
     let mut ac = vec![0.0; nn];
     let mut refinement_steps = 0;
     let refine_above = if compensated {
@@ -1141,12 +1152,13 @@ fn finish(
             delta.copy_from_slice(&best_res);
             if compensated {
                 // The correction is tiny next to X: six correct digits of it are plenty.
-                smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+                smith_steps += smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
             } else {
                 // Only its part above rounding in X matters: stop when the neglected
                 // tail is below a tenth of an ulp of X (in norm).
                 let abs_tol = f64::EPSILON * dense::norm1(&x, n, n);
-                smith_symmetric_in_place(&mut delta, &ac, Op::T, n, abs_tol, &mut w.smith);
+                smith_steps +=
+                    smith_symmetric_in_place(&mut delta, &ac, Op::T, n, abs_tol, &mut w.smith);
             }
             // A correction below a quarter ulp of X changes nothing once added.
             if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(&x, n, n) {
@@ -1156,6 +1168,7 @@ fn finish(
                 candidate[i] = x[i] + delta[i];
             }
             dense::symmetrize_in_place(&mut candidate, n);
+            residual_evaluations += 1;
             let r_new = match evaluate(p, &candidate, w, compensated) {
                 Ok(r) => r,
                 Err(_) => break,
@@ -1204,6 +1217,8 @@ fn finish(
             method,
             iterations: d.iterations,
             refinement_steps,
+            smith_steps,
+            residual_evaluations,
             scaling: d.scaling,
         },
     })
@@ -1640,6 +1655,47 @@ mod tests {
         match e {
             Err(LinalgError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 3),
             other => panic!("expected NoConvergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn info_counts_the_refinement_work() {
+        // Orders 4 (the fixed-size path), 16 (converged by the doubling, so the plain
+        // residual needs no Newton step) and 96 (the doubling hands over to Newton).
+        // Without refinement: one residual evaluation (the doubling's result) and no
+        // Smith step. With it: one evaluation more for each candidate, at least one Smith
+        // step for each Stein solve, and each accepted step had its candidate evaluated.
+        for n in [4, 16, 96] {
+            let (a, b) = benchmark_system(n);
+            let m = b.ncols();
+            let (q, r) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
+            let run = |params: &DareParams| {
+                dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, params)
+                    .unwrap()
+                    .info
+            };
+            let none = run(&DareParams {
+                max_refinement_steps: 0,
+                ..DareParams::default()
+            });
+            assert_eq!(
+                (none.smith_steps, none.residual_evaluations),
+                (0, 1),
+                "n={n}"
+            );
+            assert_eq!(none.refinement_steps, 0, "n={n}");
+            let info = run(&DareParams::default());
+            let candidates = info.residual_evaluations - 1;
+            assert!(candidates >= info.refinement_steps, "n={n}: {info:?}");
+            assert!(
+                candidates <= DareParams::default().max_refinement_steps,
+                "n={n}"
+            );
+            assert!(info.smith_steps >= candidates, "n={n}: {info:?}");
+            match n {
+                16 => assert_eq!((info.smith_steps, candidates), (0, 0), "{info:?}"),
+                _ => assert!(info.refinement_steps >= 1, "n={n}: {info:?}"),
+            }
         }
     }
 

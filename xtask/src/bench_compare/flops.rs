@@ -116,28 +116,47 @@ pub fn doubling_floor(n: usize, steps: usize) -> f64 {
     }
 }
 
+/// What the Newton refinement of a DARE did, as `lqg_linalg::DareInfo` reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refinement {
+    /// Smith doubling steps, summed over the refinement's Stein solves.
+    pub smith_steps: usize,
+    /// Residual evaluations: the doubling's result and each Newton candidate.
+    pub residual_evaluations: usize,
+}
+
+/// One residual evaluation of the DARE of order `n` with `m` inputs: the gain and the
+/// residual matrix ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$, $T K$).
+pub fn dare_residual(n: usize, m: usize) -> f64 {
+    2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m)
+}
+
+/// One Smith doubling step of the refinement's Stein solve $\Delta = A_c^T \Delta A_c + R$
+/// on order `n`: $T \Delta$ (a product), $(T \Delta) T^T$ (symmetric, half a product) and
+/// $T^2$ (a product), $5 n^3$. The last step of each solve skips $T^2$, which this counts.
+pub fn smith_step(n: usize) -> f64 {
+    2.0 * gemm(n, n, n) + cube(n)
+}
+
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps ([`doubling`]), `newton` Newton steps (each a residual
-/// and a Stein solve, counted as two general doubling steps: the solver does not report
-/// its Smith steps, which at $n = 256$ make the Newton step about $27 n^3$ against the
-/// $29\tfrac{1}{3} n^3$ counted), the final residual and gain ($XA$, $A^T X A$, $XB$,
-/// $B^T X B$, $A^T X B$, $T K$) and the closed-loop eigenvalues.
-pub fn dare(n: usize, m: usize, steps: usize, newton: usize) -> f64 {
+/// B^T$), `steps` doubling steps ([`doubling`]), the Newton refinement's Smith steps
+/// ([`smith_step`]) and residual evaluations ([`dare_residual`]: the doubling's result,
+/// each candidate), and the closed-loop eigenvalues.
+pub fn dare(n: usize, m: usize, steps: usize, refinement: Refinement) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
-    let residual = 2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m);
     let eig = 10.0 * cube(n);
     transform
         + doubling(n, m, steps)
-        + newton as f64 * 2.0 * doubling_step(n, false)
-        + residual
+        + refinement.smith_steps as f64 * smith_step(n)
+        + refinement.residual_evaluations as f64 * dare_residual(n, m)
         + eig
 }
 
 /// `dlqe` on `n` states and `p` outputs: the dual DARE (order `n`, `p` "inputs") from
-/// `steps` doubling and `newton` Newton steps, then $M = P C^T (C P C^T + R)^{-1}$ and
+/// `steps` doubling steps and its `refinement`, then $M = P C^T (C P C^T + R)^{-1}$ and
 /// $Z = P - M C P$.
-pub fn dlqe(n: usize, p: usize, steps: usize, newton: usize) -> f64 {
-    dare(n, p, steps, newton)
+pub fn dlqe(n: usize, p: usize, steps: usize, refinement: Refinement) -> f64 {
+    dare(n, p, steps, refinement)
         + gemm(n, p, n)
         + gemm(p, p, n)
         + cube(p) / 3.0
@@ -209,15 +228,29 @@ mod tests {
 
     #[test]
     fn dare_grows_with_steps_and_order() {
-        let base = dare(64, 16, 7, 0);
+        // No Newton step tried: the doubling's result evaluated once.
+        let none = Refinement {
+            smith_steps: 0,
+            residual_evaluations: 1,
+        };
+        let base = dare(64, 16, 7, none);
         // One more step: the old last step updates G, the new one does not.
-        assert!((dare(64, 16, 8, 0) - base - doubling_step(64, false)).abs() < 1e-6);
-        assert!((dare(64, 16, 7, 1) - base - 2.0 * doubling_step(64, false)).abs() < 1e-6);
+        assert!((dare(64, 16, 8, none) - base - doubling_step(64, false)).abs() < 1e-6);
+        // A Newton step of 4 Smith steps and one candidate: 4 * 5 n^3 + a residual
+        // (4 n^3 + 8 n^2 m + 2 n m^2 = 6.125 n^3 at m = n / 4).
+        let newton = Refinement {
+            smith_steps: 4,
+            residual_evaluations: 2,
+        };
+        let extra = (dare(64, 16, 7, newton) - base) / 64f64.powi(3);
+        assert!((extra - 26.125).abs() < 1e-12, "{extra}");
+        assert_eq!(smith_step(10), 5000.0);
+        assert_eq!(dare_residual(2, 1), 32.0 + 24.0 + 4.0 + 8.0);
         // Dominated by the n^3 terms: 7 steps (86.7) + residual (6.1) + eigenvalues (10)
         // + transformation (0.6) ~ 103.4 n^3.
         let lead = base / 64f64.powi(3);
         assert!(lead > 103.0 && lead < 104.0, "{lead}");
-        assert!(dlqe(4, 2, 8, 1) > dare(4, 2, 8, 1));
+        assert!(dlqe(4, 2, 8, newton) > dare(4, 2, 8, newton));
     }
 
     #[test]

@@ -366,9 +366,15 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     if let Some(info) = r.info.get(id) {
         let get = |k: &str| info.get(k).and_then(|v| v.as_u64());
         if let (Some(it), Some(rs)) = (get("iterations"), get("refinement_steps")) {
+            let work = match (get("smith_steps"), get("residual_evaluations")) {
+                (Some(sm), Some(ev)) => {
+                    format!(" ({sm} Smith steps in the refinement, {ev} residual evaluations)")
+                }
+                _ => String::new(),
+            };
             let _ = writeln!(
                 out,
-                "  - Solver: {it} doubling steps and {rs} Newton step(s) on this problem."
+                "  - Solver: {it} doubling steps and {rs} Newton step(s){work} on this problem."
             );
         }
         if let (Some(d), Some(s)) = (get("pade_degree"), get("squarings")) {
@@ -870,7 +876,9 @@ mod tests {
             "{p}"
         );
         assert!(p.contains("`lqg_linalg::dare::doubling` 55 %"));
-        assert!(p.contains("Solver: 8 doubling steps and 1 Newton step(s)"));
+        assert!(p.contains(
+            "Solver: 8 doubling steps and 1 Newton step(s) (5 Smith steps in the refinement, 2 residual evaluations)"
+        ));
         // Met goals have no limits entry.
         assert!(!p.contains("- **`dlqe/paper`**"));
         assert!(p.contains("2 of 9 goals met."));

@@ -220,6 +220,14 @@ impl Results {
         self.info.get(id)?.get(key)?.as_u64().map(|v| v as usize)
     }
 
+    /// What the Newton refinement of DARE benchmark `id` did (`bench-probe info`).
+    fn refinement(&self, id: &str) -> Option<flops::Refinement> {
+        Some(flops::Refinement {
+            smith_steps: self.info_usize(id, "smith_steps")?,
+            residual_evaluations: self.info_usize(id, "residual_evaluations")?,
+        })
+    }
+
     /// The flop-count estimate of one call of `id` (`flops.rs`).
     pub fn flops(&self, id: &str) -> Option<f64> {
         let dare_of = |key: &str| {
@@ -227,7 +235,7 @@ impl Results {
                 self.info_usize(key, "n")?,
                 self.info_usize(key, "m")?,
                 self.info_usize(key, "iterations")?,
-                self.info_usize(key, "refinement_steps")?,
+                self.refinement(key)?,
             ))
         };
         let sim_step = || {
@@ -247,7 +255,7 @@ impl Results {
                 self.info_usize(id, "n")?,
                 self.info_usize(id, "m")?,
                 self.info_usize(id, "iterations")?,
-                self.info_usize(id, "refinement_steps")?,
+                self.refinement(id)?,
             )),
             "lqg_step/paper" | "filtering_observer_step/paper" => Some(flops::lqg_step(4, 1, 2, 1)),
             "sim/paper_servo_100" => Some(SIM_STEPS as f64 * sim_step()?),
@@ -333,16 +341,19 @@ pub(crate) mod tests {
         for id in ["dare/paper", "dlqr/paper"] {
             info.insert(
                 id.to_string(),
-                json!({"n": 4, "m": 1, "iterations": 8, "refinement_steps": 1}),
+                json!({"n": 4, "m": 1, "iterations": 8, "refinement_steps": 1,
+                    "smith_steps": 5, "residual_evaluations": 2}),
             );
         }
         info.insert(
             "dlqe/paper".into(),
-            json!({"n": 4, "m": 2, "iterations": 7, "refinement_steps": 1}),
+            json!({"n": 4, "m": 2, "iterations": 7, "refinement_steps": 1,
+                "smith_steps": 6, "residual_evaluations": 3}),
         );
         info.insert(
             "dare/random_n64".into(),
-            json!({"n": 64, "m": 16, "iterations": 7, "refinement_steps": 0}),
+            json!({"n": 64, "m": 16, "iterations": 7, "refinement_steps": 0,
+                "smith_steps": 0, "residual_evaluations": 1}),
         );
         info.insert(
             "sim/paper_servo_100".into(),
@@ -464,7 +475,11 @@ pub(crate) mod tests {
     fn flops_and_rates() {
         let r = sample();
         let f = r.flops("dare/paper").unwrap();
-        assert_eq!(f, flops::dare(4, 1, 8, 1));
+        let newton = flops::Refinement {
+            smith_steps: 5,
+            residual_evaluations: 2,
+        };
+        assert_eq!(f, flops::dare(4, 1, 8, newton));
         assert_eq!(r.flops("expm/5x5"), flops::expm(5, 7, 0));
         assert_eq!(
             r.flops("lqg_step/random_n64"),

@@ -386,6 +386,8 @@ fn info() -> Result<Value, String> {
                 "n": d.a.nrows(), "m": d.b.ncols(),
                 "iterations": s.info.iterations,
                 "refinement_steps": s.info.refinement_steps,
+                "smith_steps": s.info.smith_steps,
+                "residual_evaluations": s.info.residual_evaluations,
             })
         })
         .map_err(|e| e.to_string())

@@ -1000,12 +1000,19 @@ fn compensated_residual<const N: usize, const FMA: bool>(
 }
 
 /// Smith doubling for $\Delta = A_c^T \Delta A_c + R$ (`x` holds $R$ on entry), as
-/// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`.
+/// `crate::stein::smith_in_place` with `Op::T` and the relative tolerance `rel_tol`;
+/// returns the steps taken.
 #[inline(always)]
-fn smith_transposed<const N: usize, const V: bool>(x: &mut Sq<N>, ac: &Sq<N>, rel_tol: f64) {
+fn smith_transposed<const N: usize, const V: bool>(
+    x: &mut Sq<N>,
+    ac: &Sq<N>,
+    rel_tol: f64,
+) -> usize {
     // X = T X T' + R with T = Ac'.
     let mut t = transpose_v::<N, V>(ac);
+    let mut steps = 0;
     for _ in 0..64 {
+        steps += 1;
         let tx = mul_v::<N, V>(&t, x);
         let inc = mul_nt_v::<N, V>(&tx, &t);
         let inc_norm = norm1_v::<N, V>(&inc);
@@ -1022,6 +1029,7 @@ fn smith_transposed<const N: usize, const V: bool>(x: &mut Sq<N>, ac: &Sq<N>, re
             break;
         }
     }
+    steps
 }
 
 /// Relative tolerance of the Smith solves of the Newton steps (as in `crate::dare`: the
@@ -1090,13 +1098,15 @@ fn solve<const N: usize, const V: bool>(
     };
     let mut best = evaluate(&d, &x)?;
     let mut residual = best.residual;
+    let mut residual_evaluations = 1;
+    let mut smith_steps = 0;
     let mut refinement_steps = 0;
     if residual > params.refine_above && params.max_refinement_steps > 0 {
         for _ in 0..params.max_refinement_steps {
             let ac = closed_loop(&d, &best.k);
             let mut delta = best.res;
             let res_norm = norm1(&delta);
-            smith_transposed::<N, V>(&mut delta, &ac, SMITH_TOL);
+            smith_steps += smith_transposed::<N, V>(&mut delta, &ac, SMITH_TOL);
             let step_norm = norm1(&delta);
             if step_norm <= 0.25 * f64::EPSILON * norm1(&x) {
                 break;
@@ -1108,6 +1118,7 @@ fn solve<const N: usize, const V: bool>(
                 }
             }
             symmetrize(&mut candidate);
+            residual_evaluations += 1;
             let Some(next) = evaluate(&d, &candidate) else {
                 break;
             };
@@ -1158,6 +1169,8 @@ fn solve<const N: usize, const V: bool>(
             method,
             iterations,
             refinement_steps,
+            smith_steps,
+            residual_evaluations,
             scaling,
         },
     })
@@ -1412,8 +1425,22 @@ pub(crate) mod tests {
                 "{name}"
             );
             assert_eq!(with.info.iterations, without.info.iterations, "{name}");
-            if with.info.refinement_steps == 1 && without.info.refinement_steps == 1 {
+            assert_eq!(
+                with.info.refinement_steps, without.info.refinement_steps,
+                "{name}"
+            );
+            // Where the stop fired, the loop without it ran one more Stein solve (and,
+            // unless that correction was negligible, evaluated one more candidate).
+            let (w, wo) = (&with.info, &without.info);
+            assert!(w.smith_steps <= wo.smith_steps, "{name}: {w:?} vs {wo:?}");
+            if w.smith_steps < wo.smith_steps {
+                assert!(
+                    wo.residual_evaluations - w.residual_evaluations <= 1,
+                    "{name}: {w:?} vs {wo:?}"
+                );
                 fired.push(name.clone());
+            } else {
+                assert_eq!(w.residual_evaluations, wo.residual_evaluations, "{name}");
             }
         }
         assert!(fired.iter().any(|n| n == "paper_lqr"), "{fired:?}");

@@ -5,14 +5,22 @@
 //!
 //! The `parts/*` ids time, alone, pieces of work that the goals' calls cannot avoid: the
 //! allocation of the returned matrices, the closed-loop eigenvalues a DARE solution must
-//! report, and faer's matrix product at the orders of the large DAREs (the rate the
-//! doubling's products, LU and solves run at, at best). `cargo xtask bench-compare`
-//! sums them into the measured floor of each goal it finds out of reach.
+//! report, and at the orders of the large DAREs faer's matrix product, LU and LU solve
+//! with n right-hand sides (the kernels of the doubling, the residual and the Smith
+//! steps). `cargo xtask bench-compare` sums them into the measured floor of each goal it
+//! finds out of reach.
 
 #[path = "../../../xtask/src/bench_compare/problem_file.rs"]
 mod problem_file;
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::factor::{
+    PartialPivLuParams, lu_in_place, lu_in_place_scratch,
+};
+use faer::linalg::triangular_solve::{
+    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Accum, Mat, MatRef, Par};
 use lqg_linalg::{DareParams, dare, eigenvalues, expm};
 use std::hint::black_box;
@@ -140,6 +148,43 @@ fn bench_parts(c: &mut Criterion) {
                     1.0,
                     Par::Seq,
                 )
+            })
+        });
+        // The LU of W = I + G H and the solve Y1 = W^{-1} A (n right-hand sides) as
+        // `lqg_linalg`'s doubling runs them: faer's partial-pivoting LU in place with its
+        // default parameters, then the row permutation and the two triangular solves, on
+        // one thread. The matrix: I + Ac Ac', as well conditioned as the doubling's W.
+        let w = Mat::<f64>::identity(n, n) + &ac * ac.transpose();
+        let params = faer::Spec::new(<PartialPivLuParams as faer::Auto<f64>>::auto());
+        let mut scratch = MemBuffer::new(lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, params));
+        let mut lu = w.clone();
+        let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
+        group.bench_function(format!("lu_n{n}"), |bch| {
+            bch.iter(|| {
+                lu.copy_from(black_box(&w));
+                lu_in_place(
+                    lu.as_mut(),
+                    &mut fwd,
+                    &mut bwd,
+                    Par::Seq,
+                    MemStack::new(&mut scratch),
+                    params,
+                );
+            })
+        });
+        let mut y = Mat::<f64>::zeros(n, n);
+        group.bench_function(format!("solve_n{n}"), |bch| {
+            bch.iter(|| {
+                // The permuted copy of the right-hand sides, then L and U.
+                let src = black_box(&a);
+                for j in 0..n {
+                    let (d, s) = (y.col_as_slice_mut(j), src.col_as_slice(j));
+                    for (x, &p) in d.iter_mut().zip(&fwd) {
+                        *x = s[p];
+                    }
+                }
+                solve_unit_lower_triangular_in_place(lu.as_ref(), y.as_mut(), Par::Seq);
+                solve_upper_triangular_in_place(lu.as_ref(), y.as_mut(), Par::Seq);
             })
         });
     }

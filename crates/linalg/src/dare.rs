@@ -858,7 +858,8 @@ const HANDOVER_FROM: usize = 64;
 
 /// Order from which the first doubling steps use the Woodbury form ([`LowRankStep`]):
 /// the first when $3m \le n$, the next while the rank of $G$ ($m 2^k$) is at most $n/2$
-/// (the flop model of `xtask/src/bench_compare/flops.rs`, `doubling`, repeats these rules).
+/// (the flop model of `xtask/src/bench_compare/flops.rs`, `woodbury_steps`, repeats these
+/// rules).
 /// Below it the general step, with its kernels specialized for
 /// orders 2..=8, is cheaper: `dare/paper` (n = 4, m = 1) takes 161.7 k instructions with
 /// the Woodbury step and 159.1 k without (callgrind).

@@ -79,40 +79,85 @@ pub fn woodbury_step(n: usize, r: usize, last: bool) -> f64 {
     }
 }
 
+/// How many of the first doubling steps `lqg_linalg::dare` runs in Woodbury form on
+/// order `n` with `m` inputs and a positive definite $\hat Q$ (every benchmark problem:
+/// $Q = I$, no cross weight): none up to order 8 (the fixed-size path has only the general
+/// step) or when $3m > n$; else the first, and each next one while the rank of $G$,
+/// $2^{k-1} m$ at step $k$, is at most $n/2$. These rules repeat `dare.rs`'s
+/// (`LOW_RANK_FROM`, the `factor` of `doubling`); a change there must be made here.
+pub fn woodbury_steps(n: usize, m: usize) -> usize {
+    if n <= 8 || 3 * m > n {
+        return 0;
+    }
+    let mut steps = 1;
+    while (m << steps) <= n / 2 {
+        steps += 1;
+    }
+    steps
+}
+
 /// The flops of `steps` doubling steps as `lqg_linalg::dare` runs them on order `n` with
-/// `m` inputs and a positive definite $\hat Q$ (every benchmark problem: $Q = I$, no
-/// cross weight): above order 8 (the fixed-size path has only the general step) the
-/// first step in Woodbury form when $3m \le n$, the second too when $4m \le n$ (rank
-/// $2m \le n/2$), the others general; the last step skips $G$'s update. These rules
-/// repeat `dare.rs`'s (`LOW_RANK_FROM`, the `factor` of `doubling`); a change there must
-/// be made here.
+/// `m` inputs: the first [`woodbury_steps`] in Woodbury form (step `k` on a factor of rank
+/// $2^{k-1} m$), the others general; the last step skips $G$'s update.
 pub fn doubling(n: usize, m: usize, steps: usize) -> f64 {
-    let first = n > 8 && 3 * m <= n;
-    let second = first && 4 * m <= n;
+    let woodbury = woodbury_steps(n, m);
     (1..=steps)
         .map(|k| {
             let last = k == steps;
-            match k {
-                1 if first => woodbury_step(n, m, last),
-                2 if second => woodbury_step(n, 2 * m, last),
-                _ => doubling_step(n, last),
+            if k <= woodbury {
+                woodbury_step(n, m << (k - 1), last)
+            } else {
+                doubling_step(n, last)
             }
         })
         .sum()
 }
 
-/// A lower bound on the flops of `steps` doubling steps of order `n`, for the measured
-/// floors. The first step is not counted (it may be the cheap Woodbury one). The second
-/// may run in Woodbury form too (while the rank of $G$ is at most $n/2$), so only the
-/// updates of $H$ and $A$ that both forms run are counted for it: `H Y1`, the symmetric
-/// `A' (H Y1)` (half a product) and `A Y1`, $5 n^3$. Every later step also runs
-/// `W = I + G H`, the LU of `W` and the solve `Y1 = W^{-1} A` (n right-hand sides):
-/// $29/3\, n^3$. The update of `G` (skipped on the last step), the Newton step, the
-/// transformation and the residual are not counted.
-pub fn doubling_floor(n: usize, steps: usize) -> f64 {
-    match steps {
-        0 | 1 => 0.0,
-        _ => h_and_a_updates(n) + (steps - 2) as f64 * doubling_step(n, true),
+/// Dense kernels of order `n` (`n x n` operands, `n` right-hand sides), counted for the
+/// measured floors, which time each alone (`parts/matmul_n*`, `parts/lu_n*`,
+/// `parts/solve_n*`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kernels {
+    /// Products; a symmetric one, of which only a triangle is computed, counts a half.
+    pub products: f64,
+    /// LU factorizations.
+    pub lus: usize,
+    /// LU solves with `n` right-hand sides.
+    pub solves: usize,
+}
+
+/// The order-`n` kernels a DARE call on order `n` with `m` inputs certainly runs, given
+/// its `steps` doubling steps and its `refinement` (a lower bound, for the measured
+/// floors):
+/// - every doubling step, in either form, updates $H$ and $A$: `H Y1`, the symmetric
+///   `A' (H Y1)` and `A Y1`, 2.5 products;
+/// - every general step (after the [`woodbury_steps`]) also forms `W = I + G H` (a
+///   product), its LU and the solve `Y1 = W^{-1} A`;
+/// - every general step but the last updates $G$: the solve `Y2 = W^{-1} G`, `A Y2` and
+///   the symmetric `(A Y2) A'`, a solve and 1.5 products;
+/// - every residual evaluation forms `X A` and the symmetric `A' X A`, 1.5 products;
+/// - every Smith step forms `T D` and the symmetric `(T D) T'`, 1.5 products, and
+///   `T^2` but on the last step of each solve (one solve at most for each evaluation:
+///   at least `smith_steps - residual_evaluations` squarings).
+///
+/// Not counted: the Woodbury steps' work on the factor of $G$ (products with `n x r`
+/// operands), the products with the `m` columns of $B$, the transformation, checks and
+/// copies.
+pub fn certain_kernels(n: usize, m: usize, steps: usize, refinement: Refinement) -> Kernels {
+    let general = steps.saturating_sub(woodbury_steps(n, m));
+    let g_updates = general.saturating_sub(1);
+    let squarings = refinement
+        .smith_steps
+        .saturating_sub(refinement.residual_evaluations);
+    Kernels {
+        products: 2.5 * steps as f64
+            + general as f64
+            + 1.5 * g_updates as f64
+            + 1.5 * refinement.residual_evaluations as f64
+            + 1.5 * refinement.smith_steps as f64
+            + squarings as f64,
+        lus: general,
+        solves: general + g_updates,
     }
 }
 
@@ -215,7 +260,7 @@ mod tests {
             + 3.0 * doubling_step(n, false)
             + doubling_step(n, true);
         assert!(close(doubling(n, 16, 6), want));
-        // Only the second form is general when 4m > n; both when 3m > n or n <= 8.
+        // Only the second step is general when 4m > n; both when 3m > n or n <= 8.
         assert!(close(
             doubling(n, 20, 3),
             woodbury_step(n, 20, false) + doubling_step(n, false) + doubling_step(n, true)
@@ -254,21 +299,52 @@ mod tests {
     }
 
     #[test]
-    fn doubling_floor_counts_the_products_every_later_step_runs() {
-        // The second step: 2 products and half a product (5 n^3). Each later one: 3
-        // products (6 n^3), the LU (2/3 n^3), a solve with n right-hand sides (2 n^3) and
-        // half a product (n^3), 29/3 n^3. The first step is not counted.
-        let n = 30;
-        let n3 = (n as f64).powi(3);
-        let second = doubling_floor(n, 2) / n3;
-        assert!((second - 5.0).abs() < 1e-12, "{second}");
-        let per = (doubling_floor(n, 3) - doubling_floor(n, 2)) / n3;
-        assert!((per - 29.0 / 3.0).abs() < 1e-12, "{per}");
-        assert_eq!(doubling_floor(n, 1), 0.0);
-        assert_eq!(doubling_floor(n, 0), 0.0);
-        // A lower bound on what the solver runs, with and without the Woodbury steps.
-        assert!(doubling_floor(n, 7) < doubling(n, n / 4, 7));
-        assert!(doubling_floor(n, 7) < doubling(n, n, 7));
+    fn woodbury_steps_follow_the_rank_of_g() {
+        // m = n / 4 (the benchmarks): ranks m and 2m <= n / 2, then 4m > n / 2.
+        assert_eq!(woodbury_steps(64, 16), 2);
+        assert_eq!(woodbury_steps(256, 64), 2);
+        // 3m > n: none; 3m <= n < 4m: only the first (rank 2m > n / 2 next).
+        assert_eq!(woodbury_steps(64, 22), 0);
+        assert_eq!(woodbury_steps(64, 20), 1);
+        // m = n / 8 and n / 16: one and two more steps (ranks 4m, 8m <= n / 2).
+        assert_eq!(woodbury_steps(64, 8), 3);
+        assert_eq!(woodbury_steps(64, 4), 4);
+        assert_eq!(woodbury_steps(8, 1), 0);
+        let three = woodbury_step(64, 8, false)
+            + woodbury_step(64, 16, false)
+            + woodbury_step(64, 32, false)
+            + doubling_step(64, true);
+        assert!((doubling(64, 8, 4) - three).abs() <= 1e-9 * three);
+    }
+
+    #[test]
+    fn certain_kernels_count_what_every_call_runs() {
+        // dare/random_n64: 6 steps (2 Woodbury, 4 general), one evaluation. Products:
+        // 6 * 2.5 (H, A) + 4 (W) + 3 * 1.5 (G) + 1.5 (residual) = 25; 4 LUs; 4 + 3
+        // solves.
+        let none = Refinement {
+            smith_steps: 0,
+            residual_evaluations: 1,
+        };
+        let k = certain_kernels(64, 16, 6, none);
+        assert_eq!((k.products, k.lus, k.solves), (25.0, 4, 7));
+        // dare/random_n256: 5 steps (2 Woodbury), a Newton step of 4 Smith steps and
+        // two evaluations: 12.5 + 3 + 3 + 3 + 4 * 1.5 + 2 (squarings) = 29.5.
+        let newton = Refinement {
+            smith_steps: 4,
+            residual_evaluations: 2,
+        };
+        let k = certain_kernels(256, 64, 5, newton);
+        assert_eq!((k.products, k.lus, k.solves), (29.5, 3, 5));
+        // Every counted kernel is in the flop model: products of 2 n^3, LUs of 2/3 n^3
+        // and solves of 2 n^3 flops.
+        for (n, m, steps, r) in [(64, 16, 6, none), (256, 64, 5, newton), (40, 20, 7, newton)] {
+            let k = certain_kernels(n, m, steps, r);
+            let n3 = cube(n);
+            let counted =
+                k.products * 2.0 * n3 + k.lus as f64 * 2.0 / 3.0 * n3 + k.solves as f64 * 2.0 * n3;
+            assert!(counted < dare(n, m, steps, r), "n={n}");
+        }
     }
 
     #[test]

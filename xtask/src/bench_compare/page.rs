@@ -219,9 +219,9 @@ const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
 ];
 
 /// The measured floor of a goal's call: the `parts/*` it cannot avoid, timed alone, plus
-/// for the large DAREs the doubling's certain flops (`flops::doubling_floor`) at faer's
-/// measured one-thread product rate at that order (`parts/matmul_n{n}`), an upper bound
-/// on the rate of its products, LU and solves.
+/// for the large DAREs the order-`n` kernels it certainly runs (`flops::certain_kernels`:
+/// products, LU factorizations, LU solves), each at its time alone at that order
+/// (`parts/matmul_n{n}`, `parts/lu_n{n}`, `parts/solve_n{n}`).
 fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let Some((_, parts, what)) = FLOOR_PARTS.iter().find(|(g, _, _)| *g == id) else {
         return;
@@ -237,20 +237,38 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         .map(|(p, t)| format!("`{p}` {}", fmt_time(*t)))
         .collect();
     let mut text = format!("{what}: {}", named.join(" + "));
-    let n = r.info_usize(id, "n");
-    let steps = r.info_usize(id, "iterations");
-    if let (Some(n), Some(steps)) = (n, steps)
-        && n >= 64
-        && let Some(t_mul) = r.median(&format!("parts/matmul_n{n}"))
-    {
-        let rate = flops::gemm(n, n, n) / t_mul;
-        let f = flops::doubling_floor(n, steps);
-        let t = f / rate;
+    let kernels = || {
+        let n = r.info_usize(id, "n").filter(|&n| n >= 64)?;
+        let m = r.info_usize(id, "m")?;
+        let steps = r.info_usize(id, "iterations")?;
+        let refinement = r.refinement(id)?;
+        let time = |part: &str| r.median(&format!("parts/{part}_n{n}"));
+        Some((
+            n,
+            steps,
+            refinement,
+            flops::certain_kernels(n, m, steps, refinement),
+            [time("matmul")?, time("lu")?, time("solve")?],
+        ))
+    };
+    if let Some((n, steps, refinement, k, [t_mul, t_lu, t_solve])) = kernels() {
+        let t = k.products * t_mul + k.lus as f64 * t_lu + k.solves as f64 * t_solve;
         floor += t;
+        let rate = |flops: f64, t: f64| sig3(flops / t / 1e9);
+        let n3 = (n as f64).powi(3);
         text.push_str(&format!(
-            "; and the products, LU and solves that the {steps} doubling steps certainly run ({} flops, `flops::doubling_floor`: the updates of H and A from the second step on, and W = I + GH, its LU and the solve for A from the third) at faer's measured one-thread product rate at this order (`parts/matmul_n{n}`, {} GFlop/s): {}",
-            fmt_count(f),
-            sig3(rate / 1e9),
+            "; and the order-{n} kernels the call certainly runs (`flops::certain_kernels`: the updates of H and A in each of the {steps} doubling steps, W = I + GH, its LU and the solve for A in each general one, G's update in each general one but the last, and the products of the {} residual evaluation(s) and {} Smith step(s)), each timed alone: {} products (`parts/matmul_n{n}`, {} each, {} GFlop/s; a symmetric one counts a half), {} LU factorization(s) (`parts/lu_n{n}`, {}, {} GFlop/s) and {} solve(s) with {n} right-hand sides (`parts/solve_n{n}`, {}, {} GFlop/s): {}",
+            refinement.residual_evaluations,
+            refinement.smith_steps,
+            k.products,
+            fmt_time(t_mul),
+            rate(2.0 * n3, t_mul),
+            k.lus,
+            fmt_time(t_lu),
+            rate(2.0 / 3.0 * n3, t_lu),
+            k.solves,
+            fmt_time(t_solve),
+            rate(2.0 * n3, t_solve),
             fmt_time(t)
         ));
     }
@@ -896,6 +914,8 @@ mod tests {
             ("parts/eigenvalues_n64", 0.3e-3),
             // 2 * 64^3 flops in 13.1072 us: 40 GFlop/s.
             ("parts/matmul_n64", 2.0 * 64f64.powi(3) / 40e9),
+            ("parts/lu_n64", 16e-6),
+            ("parts/solve_n64", 25e-6),
         ] {
             r.ours
                 .insert(id.into(), crate::bench_compare::results::tests::est(id, t));
@@ -906,10 +926,10 @@ mod tests {
             p.contains("`parts/eigenvalues_paper` 1.20 µs + `parts/alloc_dare_paper` 300 ns. Together 1.50 µs, 75 % of the goal, leaving 500 ns for the rest of the call."),
             "{p}"
         );
-        // n = 64, 7 steps: (5 + 5 * 29/3) * 64^3 flops = 14.0 M at 40 GFlop/s = 350 us,
-        // plus 300 us of eigenvalues.
-        assert!(p.contains("(14.0 M flops, `flops::doubling_floor`:"), "{p}");
-        assert!(p.contains("40.0 GFlop/s): 350 µs. Together 650 µs"), "{p}");
+        // n = 64, 7 steps (2 Woodbury), one evaluation: 7 * 2.5 + 5 + 4 * 1.5 + 1.5 = 30
+        // products of 13.1 us (393 us), 5 LUs of 16 us (80 us) and 9 solves of 25 us
+        // (225 us): 698 us, plus 300 us of eigenvalues.
+        assert!(p.contains("each timed alone: 30 products (`parts/matmul_n64`, 13.1 µs each, 40.0 GFlop/s; a symmetric one counts a half), 5 LU factorization(s) (`parts/lu_n64`, 16.0 µs, 10.9 GFlop/s) and 9 solve(s) with 64 right-hand sides (`parts/solve_n64`, 25.0 µs, 21.0 GFlop/s): 698 µs. Together 998 µs"), "{p}");
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));

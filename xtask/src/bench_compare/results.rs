@@ -221,7 +221,7 @@ impl Results {
     }
 
     /// What the Newton refinement of DARE benchmark `id` did (`bench-probe info`).
-    fn refinement(&self, id: &str) -> Option<flops::Refinement> {
+    pub fn refinement(&self, id: &str) -> Option<flops::Refinement> {
         Some(flops::Refinement {
             smith_steps: self.info_usize(id, "smith_steps")?,
             residual_evaluations: self.info_usize(id, "residual_evaluations")?,

@@ -384,8 +384,10 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     if let Some(info) = r.info.get(id) {
         let get = |k: &str| info.get(k).and_then(|v| v.as_u64());
         if let (Some(it), Some(rs)) = (get("iterations"), get("refinement_steps")) {
+            // Without a Newton step tried (one evaluation, no Smith step) there is nothing
+            // to add.
             let work = match (get("smith_steps"), get("residual_evaluations")) {
-                (Some(sm), Some(ev)) => {
+                (Some(sm), Some(ev)) if ev > 1 => {
                     format!(" ({sm} Smith steps in the refinement, {ev} residual evaluations)")
                 }
                 _ => String::new(),
@@ -897,6 +899,7 @@ mod tests {
         assert!(p.contains(
             "Solver: 8 doubling steps and 1 Newton step(s) (5 Smith steps in the refinement, 2 residual evaluations)"
         ));
+        assert!(p.contains("Solver: 7 doubling steps and 0 Newton step(s) on this problem."));
         // Met goals have no limits entry.
         assert!(!p.contains("- **`dlqe/paper`**"));
         assert!(p.contains("2 of 9 goals met."));

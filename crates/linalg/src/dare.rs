@@ -81,9 +81,10 @@ pub struct DareInfo {
     /// for each step tried, accepted or not; each Smith step is two or three products of
     /// order $n$). Zero when the refinement did not run.
     pub smith_steps: usize,
-    /// Residual evaluations (each forms the gain and the residual matrix, about
-    /// $5 n^3$ flops, more in compensated arithmetic): one for the doubling's result and
-    /// one for each Newton candidate.
+    /// Residual evaluations (each forms the gain and the residual matrix: $XA$,
+    /// $A^T X A$ and the products with $B$, in compensated arithmetic up to
+    /// [`DareParams::compensated_up_to`]): one for the doubling's result and one for each
+    /// Newton candidate.
     pub residual_evaluations: usize,
     /// The factor $c$ the weights were balanced by: the doubling solved for $X / c$ with
     /// $Q / c$ and $c\,B R^{-1} B^T$.

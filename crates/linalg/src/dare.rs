@@ -1704,10 +1704,14 @@ mod tests {
     /// The `dare/random_n64` benchmark system (`benches/linalg.rs`: seed 20261212 + n,
     /// entries of A N(0, 1.44 / n), B N(0, 1), m = n / 4, Q = I, R = I).
     fn benchmark_system(n: usize) -> (Mat<f64>, Mat<f64>) {
+        benchmark_system_with_inputs(n, (n / 4).max(1))
+    }
+
+    /// [`benchmark_system`] with `m` inputs (the same A; B drawn after it).
+    fn benchmark_system_with_inputs(n: usize, m: usize) -> (Mat<f64>, Mat<f64>) {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(20261212 + n as u64);
-        let m = (n / 4).max(1);
         let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
         let scale = 1.2 / (n as f64).sqrt();
         let a = Mat::from_fn(n, n, |_, _| scale * draw());
@@ -1717,18 +1721,26 @@ mod tests {
 
     #[test]
     fn woodbury_steps_match_the_dense_doubling() {
-        // The first k doubling steps (k = 1, 2, 3: two in Woodbury form, G of rank m and
-        // 2m, then a general step) against the recurrences evaluated with faer's dense
+        // The first k doubling steps against the recurrences evaluated with faer's dense
         // inverse of I + G H, at orders below and above FAER_THRESHOLD, with the factor's
-        // Cholesky on both paths. Checked: A and X after k steps, and G after k - 1 (the
-        // last step skips its update). Tolerance, relative (Frobenius): 1e-13 up to
-        // n = 40, 1e-12 at n = 128, where the rounding of either side has grown and the
-        // general steps alone are as far from this reference (measured at k = 3: A
-        // 5.1e-13 with the general steps only, 4.8e-13 with the Woodbury steps; at
-        // n = 40, 6.8e-14 and 6.6e-14). A wrong factor or update is off by O(1).
-        for (n, tol) in [(12, 1e-13), (40, 1e-13), (128, 1e-12)] {
-            let (a, b) = benchmark_system(n);
-            let m = b.ncols();
+        // Cholesky on both paths. With m = n / 4, k = 1, 2, 3: two steps in Woodbury form,
+        // G of rank m and 2m, then a general step. With m = n / 8 (n = 40, m = 5),
+        // k = 1..=4: three Woodbury steps (rank 4m = n / 2 at the third), then a general
+        // one. Checked: A and X after k steps, and G after k - 1 (the last step skips its
+        // update). Tolerance, relative (Frobenius): 1e-13 up to n = 40 and k = 3;
+        // 1e-12 at n = 128 and 5e-13 at k = 4, where the rounding of either side has
+        // grown and the general steps alone are as far from this reference (measured,
+        // A with the general steps only against the Woodbury steps: at n = 128, k = 3,
+        // 5.1e-13 and 4.8e-13; at n = 40, m = 10, k = 3, 6.8e-14 and 6.6e-14; at
+        // n = 40, m = 5, k = 4, 1.5e-13 and 1.8e-13). A wrong factor or update is off
+        // by O(1).
+        for (n, m, steps, tol) in [
+            (12, 3, 3, 1e-13),
+            (40, 10, 3, 1e-13),
+            (128, 32, 3, 1e-12),
+            (40, 5, 4, 5e-13),
+        ] {
+            let (a, b) = benchmark_system_with_inputs(n, m);
             let q = Mat::from_fn(n, n, |i, j| {
                 if i == j {
                     2.0
@@ -1746,7 +1758,7 @@ mod tests {
             let mut ak = dense::to_mat(&t.a, n, n);
             let mut gk = dense::to_mat(&t.g, n, n) * c;
             let mut hk = dense::to_mat(&t.q, n, n) / c;
-            for k in 1..=3 {
+            for k in 1..=steps {
                 let params = DareParams {
                     max_iterations: k,
                     ..DareParams::default()

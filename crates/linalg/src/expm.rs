@@ -399,16 +399,88 @@ impl PowerNorms {
         d6
     }
 
+    /// Whether d6 > `theta` (`Some(true)`) or d6 <= `theta` (`Some(false)`), told without
+    /// d6's cube root when the norm under it is clearly on one side of `theta^6`; `None`
+    /// when that is not clear (or d6 is already formed, or the norms are not finite and
+    /// positive): the caller then compares d6 itself.
+    ///
+    /// The answer is the one d6 would give. d6 is the minimum of the root
+    /// $r = \mathrm{fl}(\sqrt[3]{\mathrm{fl}(\sqrt x)})$ of $x = \|A^6\|$ (or
+    /// $\mathrm{fl}(\|A^4\| \|A^2\|)$) and of values compared here directly ($\|A\|$,
+    /// and $\sqrt{\|A^2\|}$ when $A^6$ is not formed). The square root is correctly
+    /// rounded and the cube root within an ulp, so $r = x^{1/6} (1 + \delta)$ with
+    /// $|\delta| < 10^{-15}$; `theta^6`, three products, is within $10^{-15}$ of
+    /// $\theta^6$. Outside a relative band of $10^{-13}$ around it, $x^{1/6}$ is more than
+    /// $10^{-14}$ away from $\theta$ and no rounding can move $r$ across.
+    fn d6_side(&self, theta: f64) -> Option<bool> {
+        const BAND: f64 = 1e-13;
+        if !self.d6.get().is_nan() {
+            return None;
+        }
+        let (x, other) = match (self.n6, self.n4) {
+            (Some(n6), _) => (n6, self.n1),
+            (None, Some(n4)) => (n4 * self.n2, self.n2.sqrt().min(self.n1)),
+            (None, None) => return None,
+        };
+        let t2 = theta * theta;
+        let t6 = t2 * t2 * t2;
+        if !(x.is_finite() && x > 0.0 && t6.is_normal() && !other.is_nan()) {
+            return None;
+        }
+        if x < t6 * (1.0 - BAND) {
+            // r < theta, so d6 = min(r, other) < theta.
+            Some(false)
+        } else if x > t6 * (1.0 + BAND) {
+            // r > theta: d6 > theta exactly when the other terms are.
+            Some(other > theta)
+        } else {
+            None
+        }
+    }
+
+    /// `self.d6() > theta`, without the cube root where [`PowerNorms::d6_side`] decides.
+    fn d6_above(&self, theta: f64) -> bool {
+        self.d6_side(theta).unwrap_or_else(|| self.d6() > theta)
+    }
+
+    /// `self.d6() <= theta`, without the cube root where [`PowerNorms::d6_side`] decides.
+    pub(crate) fn d6_at_most(&self, theta: f64) -> bool {
+        self.d6_side(theta)
+            .map_or_else(|| self.d6() <= theta, |above| !above)
+    }
+
     /// Whether η for degrees 3 and 5 (Al-Mohy & Higham 2009, η_1, η_2),
-    /// `max(d4, d6)`, exceeds `theta`, without forming d6 when d4 already decides (the
-    /// same answer as comparing the maximum, also for a NaN d6, which `max` skips).
+    /// `max(d4, d6)`, exceeds `theta`, without forming d6 when d4 or
+    /// [`PowerNorms::d6_side`] already decides (the same answer as comparing the maximum,
+    /// also for a NaN d6, which `max` skips).
     pub(crate) fn eta_low_above(&self, theta: f64) -> bool {
-        self.d4 > theta || self.d6() > theta
+        self.d4 > theta || self.d6_above(theta)
     }
 
     /// η for degrees 7 and 9 (η_3).
     pub(crate) fn eta_mid(&self) -> f64 {
         self.d6().max(self.d8)
+    }
+
+    /// `self.eta_mid() > theta`, without d6's cube root where [`PowerNorms::d6_side`]
+    /// decides (d6 is then a number, so the maximum exceeds `theta` when either does; a
+    /// NaN d8, which `max` skips, compares false).
+    pub(crate) fn eta_mid_above(&self, theta: f64) -> bool {
+        match self.d6_side(theta) {
+            Some(true) => true,
+            Some(false) => self.d8 > theta,
+            None => self.eta_mid() > theta,
+        }
+    }
+
+    /// `self.eta_mid() <= theta` (see [`PowerNorms::eta_mid_above`]; with a NaN d8 the
+    /// maximum is d6).
+    pub(crate) fn eta_mid_at_most(&self, theta: f64) -> bool {
+        match self.d6_side(theta) {
+            Some(true) => false,
+            Some(false) => self.d8 <= theta || self.d8.is_nan(),
+            None => self.eta_mid() <= theta,
+        }
     }
 
     /// η for degree 13 (η_5).
@@ -739,11 +811,11 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
             p.set_n6(norm1(a6, n));
         }
         for &(m, theta) in &THETA[2..] {
-            if p.eta_mid() > theta && p.d6() <= theta && p.n8.is_none() {
+            if p.eta_mid_above(theta) && p.d6_at_most(theta) && p.n8.is_none() {
                 mul(a8, a4, a4, n);
                 p.set_n8(norm1(a8, n));
             }
-            if p.eta_mid() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+            if p.eta_mid_at_most(theta) && abs_powers.ell(m, log2_n1, 0) == 0 {
                 degree = m;
                 break;
             }
@@ -873,6 +945,67 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn d6_side_gives_the_answers_of_the_cube_root() {
+        // The predicates that skip d6's cube root against the same comparisons on d6
+        // itself (formed by `eta_mid`), for norms on both sides of theta^6 and inside the
+        // band around it, with and without A^6 formed, and for zero, infinite and NaN
+        // norms. Tolerance: none (the same booleans).
+        let mut checked = 0;
+        let mut decided = 0;
+        for &(_, theta) in THETA.iter() {
+            let t6 = (theta * theta) * (theta * theta) * (theta * theta);
+            let mut xs: Vec<f64> = [1e-300, 1e-20, 0.5, 0.99, 0.999_999_9, 1.0]
+                .iter()
+                .flat_map(|&f| [f * t6, t6 / f])
+                .collect();
+            for k in -40..=40 {
+                xs.push(t6 * (1.0 + f64::from(k) * 1e-15));
+                xs.push(t6 * (1.0 + f64::from(k) * 1e-12));
+            }
+            xs.extend([0.0, f64::INFINITY, f64::NAN, theta.powi(6), theta.powf(6.0)]);
+            for &x in &xs {
+                for n1 in [0.5 * theta, theta, 2.0 * theta, 1e10] {
+                    for n2 in [0.25 * theta * theta, 4.0 * theta * theta, 1e20] {
+                        for with_a6 in [false, true] {
+                            let mut p = PowerNorms::new(n1, n2);
+                            if with_a6 {
+                                p.set_n4(1.0);
+                                p.set_n6(x);
+                            } else {
+                                // The bound from ||A^4|| ||A^2||: x = n4 n2.
+                                p.set_n4(x / n2);
+                            }
+                            decided += usize::from(p.d6_side(theta).is_some());
+                            let fast = (
+                                p.eta_low_above(theta),
+                                p.eta_mid_above(theta),
+                                p.eta_mid_at_most(theta),
+                                p.d6_at_most(theta),
+                            );
+                            let fresh = p.clone();
+                            let (d4, d6, d8) = (fresh.d4, fresh.d6(), fresh.d8);
+                            let eta_mid = d6.max(d8);
+                            let exact = (
+                                d4 > theta || d6 > theta,
+                                eta_mid > theta,
+                                eta_mid <= theta,
+                                d6 <= theta,
+                            );
+                            assert_eq!(
+                                fast, exact,
+                                "theta {theta} x {x:e} n1 {n1} n2 {n2} a6 {with_a6}: d6 {d6}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // Most cases are decided without the root; those in the band are not.
+        assert!(decided > checked / 2, "{decided} of {checked}");
+    }
 
     /// Writes $e^A$ of the `n x n` column-major `a` to `out` and returns what the run did.
     ///

@@ -264,11 +264,11 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
             p.set_n6(norm1_nan_inf(&a6));
         }
         for &(m, theta) in &THETA[2..] {
-            if p.eta_mid() > theta && p.d6() <= theta && p.n8.is_none() {
+            if p.eta_mid_above(theta) && p.d6_at_most(theta) && p.n8.is_none() {
                 a8 = mul(&a4, &a4);
                 p.set_n8(norm1_nan_inf(&a8));
             }
-            if p.eta_mid() <= theta && abs_powers.ell(m, log2_n1, 0) == 0 {
+            if p.eta_mid_at_most(theta) && abs_powers.ell(m, log2_n1, 0) == 0 {
                 degree = m;
                 break;
             }

@@ -18,6 +18,16 @@ fn cube(n: usize) -> f64 {
     (n as f64).powi(3)
 }
 
+/// An LU factorization of order `n`.
+pub fn lu(n: usize) -> f64 {
+    2.0 / 3.0 * cube(n)
+}
+
+/// A solve with `nrhs` right-hand sides from an LU of order `n`.
+pub fn lu_solve(n: usize, nrhs: usize) -> f64 {
+    2.0 * (n * n * nrhs) as f64
+}
+
 /// Matrix products of the Padé approximant of degree `m` (Higham 2005, Table 2.2:
 /// $\pi_m$); `None` for a degree the algorithm does not use.
 pub fn pade_products(degree: usize) -> Option<usize> {
@@ -35,7 +45,7 @@ pub fn pade_products(degree: usize) -> Option<usize> {
 /// $(V - U) X = V + U$ with `n` right-hand sides (LU and solve).
 pub fn expm(n: usize, degree: usize, squarings: u32) -> Option<f64> {
     let products = pade_products(degree)? + squarings as usize;
-    Some(products as f64 * gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n))
+    Some(products as f64 * gemm(n, n, n) + lu(n) + lu_solve(n, n))
 }
 
 /// The updates of $H$ and $A$ from $Y_1$ that every doubling step runs, in either form:
@@ -50,11 +60,11 @@ fn h_and_a_updates(n: usize) -> f64 {
 /// `last`, $Y_2 = W^{-1} G$ and $G \mathrel{+}= (A Y_2) A^T$ (a product and a symmetric
 /// one): $14\tfrac{2}{3} n^3$, or $9\tfrac{2}{3} n^3$ for the last step.
 pub fn doubling_step(n: usize, last: bool) -> f64 {
-    let step = gemm(n, n, n) + 2.0 / 3.0 * cube(n) + 2.0 * cube(n) + h_and_a_updates(n);
+    let step = gemm(n, n, n) + lu(n) + lu_solve(n, n) + h_and_a_updates(n);
     if last {
         step
     } else {
-        step + 2.0 * cube(n) + gemm(n, n, n) + cube(n)
+        step + lu_solve(n, n) + gemm(n, n, n) + cube(n)
     }
 }
 

@@ -255,20 +255,19 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         let t = k.products * t_mul + k.lus as f64 * t_lu + k.solves as f64 * t_solve;
         floor += t;
         let rate = |flops: f64, t: f64| sig3(flops / t / 1e9);
-        let n3 = (n as f64).powi(3);
         text.push_str(&format!(
             "; and the order-{n} kernels the call certainly runs (`flops::certain_kernels`: the updates of H and A in each of the {steps} doubling steps, W = I + GH, its LU and the solve for A in each general one, G's update in each general one but the last, and the products of the {} residual evaluation(s) and {} Smith step(s)), each timed alone: {} products (`parts/matmul_n{n}`, {} each, {} GFlop/s; a symmetric one counts a half), {} LU factorization(s) (`parts/lu_n{n}`, {}, {} GFlop/s) and {} solve(s) with {n} right-hand sides (`parts/solve_n{n}`, {}, {} GFlop/s): {}",
             refinement.residual_evaluations,
             refinement.smith_steps,
             k.products,
             fmt_time(t_mul),
-            rate(2.0 * n3, t_mul),
+            rate(flops::gemm(n, n, n), t_mul),
             k.lus,
             fmt_time(t_lu),
-            rate(2.0 / 3.0 * n3, t_lu),
+            rate(flops::lu(n), t_lu),
             k.solves,
             fmt_time(t_solve),
-            rate(2.0 * n3, t_solve),
+            rate(flops::lu_solve(n, n), t_solve),
             fmt_time(t)
         ));
     }
@@ -385,9 +384,10 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         let get = |k: &str| info.get(k).and_then(|v| v.as_u64());
         if let (Some(it), Some(rs)) = (get("iterations"), get("refinement_steps")) {
             // Without a Newton step tried (one evaluation, no Smith step) there is nothing
-            // to add.
+            // to add; a tried step whose correction was negligible ran Smith steps but no
+            // evaluation.
             let work = match (get("smith_steps"), get("residual_evaluations")) {
-                (Some(sm), Some(ev)) if ev > 1 => {
+                (Some(sm), Some(ev)) if sm > 0 || ev > 1 => {
                     format!(" ({sm} Smith steps in the refinement, {ev} residual evaluations)")
                 }
                 _ => String::new(),

@@ -640,8 +640,25 @@ pub(crate) fn log2_upper(big: f64, exp: i32) -> f64 {
 /// `|| |A|^p || <= || |A|^k ||^{q} || |A|^r ||` with `p = qk + r`.
 #[inline(always)]
 pub(crate) fn power_bound(log2_upper: &[f64], k: usize, p: usize) -> f64 {
-    (p / k) as f64 * log2_upper[k] + log2_upper[p % k]
+    let (q, r) = QUOTIENT_REMAINDER[p][k];
+    f64::from(q) * log2_upper[k] + log2_upper[usize::from(r)]
 }
+
+/// `(p / k, p % k)` for `p, k <= MAX_ABS_POWER`, `k >= 1`, as [`power_bound`] needs them
+/// on every step of ℓ: a table lookup in place of an integer division.
+const QUOTIENT_REMAINDER: [[(u8, u8); MAX_ABS_POWER + 1]; MAX_ABS_POWER + 1] = {
+    let mut t = [[(0, 0); MAX_ABS_POWER + 1]; MAX_ABS_POWER + 1];
+    let mut p = 0;
+    while p <= MAX_ABS_POWER {
+        let mut k = 1;
+        while k <= MAX_ABS_POWER {
+            t[p][k] = ((p / k) as u8, (p % k) as u8);
+            k += 1;
+        }
+        p += 1;
+    }
+    t
+};
 
 /// The largest bound on `log2 || |A|^{2m+1} ||_1` that proves ℓ(2^{-s} A, m) = 0 (see
 /// [`ell_from`]), less a margin of 2^-30 that covers, many times over, the rounding of

@@ -118,13 +118,12 @@ impl<const N: usize> AbsPowers<N> {
         // the rows (vectorizable) while each entry still sums over `i` in increasing order,
         // the order of the general kernel's dot products.
         let mut abs_a = zeros::<N>();
-        let mut top = 0.0_f64;
         for (j, src) in a.iter().enumerate() {
             for (i, y) in src.iter().enumerate() {
                 abs_a[i][j] = y.abs();
-                top = top.max(abs_a[i][j]);
             }
         }
+        let top = max_of(abs_a.as_flattened());
         let a_exp = abs_scale_exponent(top);
         // The general kernel multiplies by the scale inside every product; the same
         // rounded factor `x * a_scale`, formed once.
@@ -151,7 +150,7 @@ impl<const N: usize> AbsPowers<N> {
                 *wj += x * vi;
             }
         }
-        let big = w.iter().fold(0.0_f64, |m, &x| m.max(x));
+        let big = max_of(&w);
         self.v = w;
         self.p += 1;
         self.exp += self.a_exp;
@@ -180,22 +179,36 @@ impl<const N: usize> AbsPowers<N> {
     }
 }
 
+/// The largest of `xs` and 0, for entries that are not NaN (then the same as folding
+/// with `f64::max`), as one vector maximum per lane: `f64::max` also orders NaN, which
+/// costs a comparison and a blend per entry.
+#[inline(always)]
+fn max_of(xs: &[f64]) -> f64 {
+    xs.iter().fold(0.0, |m, &x| if x > m { x } else { m })
+}
+
 /// `t = sum_k b_{2k+3} A^{2k+2}`, `v = sum_k b_{2k+2} A^{2k+2}` over the `K` even powers
-/// given, accumulated from `0.0` in increasing `k` as in the general kernel.
+/// given, accumulated from `0.0` in increasing `k` as in the general kernel. Entry by entry
+/// over the flattened arrays: `N * N` contiguous entries vectorize better than `N` columns
+/// of `N` (on `expm/5x5`, 140 instructions fewer; callgrind).
 #[inline(always)]
 fn combine<const N: usize, const K: usize>(b: &[f64], powers: [&Sq<N>; K]) -> (Sq<N>, Sq<N>) {
     let mut t = zeros::<N>();
     let mut v = zeros::<N>();
-    for j in 0..N {
-        for i in 0..N {
-            let (mut odd, mut even) = (0.0, 0.0);
-            for (k, pk) in powers.iter().enumerate() {
-                odd += b[2 * k + 3] * pk[j][i];
-                even += b[2 * k + 2] * pk[j][i];
-            }
-            t[j][i] = odd;
-            v[j][i] = even;
+    let powers = powers.map(|pk| pk.as_flattened());
+    for (e, (te, ve)) in t
+        .as_flattened_mut()
+        .iter_mut()
+        .zip(v.as_flattened_mut())
+        .enumerate()
+    {
+        let (mut odd, mut even) = (0.0, 0.0);
+        for (k, pk) in powers.iter().enumerate() {
+            odd += b[2 * k + 3] * pk[e];
+            even += b[2 * k + 2] * pk[e];
         }
+        *te = odd;
+        *ve = even;
     }
     (t, v)
 }
@@ -322,12 +335,14 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
                 .all(|x| x.is_finite());
             if s > 0 && 6 * s <= 1000 && powers_ok {
                 let (f2, f4, f6) = (pow2(-2 * si), pow2(-4 * si), pow2(-6 * si));
-                for j in 0..N {
-                    for i in 0..N {
-                        a2[j][i] *= f2;
-                        a4[j][i] *= f4;
-                        a6[j][i] *= f6;
-                    }
+                for (x2, (x4, x6)) in a2
+                    .as_flattened_mut()
+                    .iter_mut()
+                    .zip(a4.as_flattened_mut().iter_mut().zip(a6.as_flattened_mut()))
+                {
+                    *x2 *= f2;
+                    *x4 *= f4;
+                    *x6 *= f6;
                 }
             } else if s > 0 {
                 a2 = mul(&a_s, &a_s);
@@ -337,19 +352,26 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
             let b = &B13;
             let mut t = zeros::<N>();
             let mut w = zeros::<N>();
-            for j in 0..N {
-                for i in 0..N {
-                    t[j][i] = b[13] * a6[j][i] + b[11] * a4[j][i] + b[9] * a2[j][i];
-                    w[j][i] = b[12] * a6[j][i] + b[10] * a4[j][i] + b[8] * a2[j][i];
-                }
+            let (p2, p4, p6) = (a2.as_flattened(), a4.as_flattened(), a6.as_flattened());
+            for (e, (te, we)) in t
+                .as_flattened_mut()
+                .iter_mut()
+                .zip(w.as_flattened_mut())
+                .enumerate()
+            {
+                *te = b[13] * p6[e] + b[11] * p4[e] + b[9] * p2[e];
+                *we = b[12] * p6[e] + b[10] * p4[e] + b[8] * p2[e];
             }
             let mut u = mul(&a6, &t);
             let mut v = mul(&a6, &w);
-            for j in 0..N {
-                for i in 0..N {
-                    u[j][i] += b[7] * a6[j][i] + b[5] * a4[j][i] + b[3] * a2[j][i];
-                    v[j][i] += b[6] * a6[j][i] + b[4] * a4[j][i] + b[2] * a2[j][i];
-                }
+            for (e, (ue, ve)) in u
+                .as_flattened_mut()
+                .iter_mut()
+                .zip(v.as_flattened_mut())
+                .enumerate()
+            {
+                *ue += b[7] * p6[e] + b[5] * p4[e] + b[3] * p2[e];
+                *ve += b[6] * p6[e] + b[4] * p4[e] + b[2] * p2[e];
             }
             add_diag(&mut u, b[1]);
             add_diag(&mut v, b[0]);

@@ -75,6 +75,11 @@ pub struct DareInfo {
     pub method: DareMethod,
     /// Doubling steps taken.
     pub iterations: usize,
+    /// Doubling steps of `iterations` that ran in Woodbury form, on a low-rank factor of
+    /// $G_k$ (the first steps, while its rank $m 2^k$ is at most $n/2$, from order 9 with
+    /// $3m \le n$ and $Q \succ 0$); the others form and factor
+    /// $I + G_k H_k$. Zero on the fixed-size path (orders up to 8).
+    pub low_rank_steps: usize,
     /// Newton steps that were accepted (each lowered the residual).
     pub refinement_steps: usize,
     /// Smith doubling steps of the Newton refinement, summed over its Stein solves (one
@@ -569,6 +574,8 @@ impl Work {
 struct Doubled {
     x: Vec<f64>,
     iterations: usize,
+    /// Steps of `iterations` in Woodbury form.
+    low_rank_steps: usize,
     scaling: f64,
 }
 
@@ -614,6 +621,7 @@ fn doubling(
         f64::EPSILON
     };
     let mut iterations = 0;
+    let mut low_rank_steps = 0;
     let mut prev_change = f64::INFINITY;
     // G_0 = c B_t' B_t has rank m, G_k at most rank m 2^k: while that rank is small and
     // H_k definite, the step runs in Woodbury form on a factor of G (`LowRankStep`).
@@ -637,6 +645,7 @@ fn doubling(
         // general step).
         let (y1, y2) = w.rhs.split_at_mut(nn);
         if let Some(step) = &low_rank {
+            low_rank_steps += 1;
             step.solve_a(&w.ak, y1, &mut w.t2, n);
         } else {
             // W = I + G H.
@@ -711,6 +720,7 @@ fn doubling(
     Ok(Doubled {
         x,
         iterations,
+        low_rank_steps,
         scaling: c,
     })
 }
@@ -859,12 +869,14 @@ const HANDOVER_FROM: usize = 64;
 
 /// Order from which the first doubling steps use the Woodbury form ([`LowRankStep`]):
 /// the first when $3m \le n$, the next while the rank of $G$ ($m 2^k$) is at most $n/2$
-/// (the flop model of `xtask/src/bench_compare/flops.rs`, `woodbury_steps`, repeats these
-/// rules).
-/// Below it the general step, with its kernels specialized for
-/// orders 2..=8, is cheaper: `dare/paper` (n = 4, m = 1) takes 161.7 k instructions with
-/// the Woodbury step and 159.1 k without (callgrind).
-const LOW_RANK_FROM: usize = 8;
+/// (`DareInfo::low_rank_steps` reports how many ran). Below it the general step, with its
+/// kernels specialized for orders 2..=8, is cheaper. Measured (callgrind, instructions a
+/// call, the general path forced with `compensated_up_to = 0` at orders up to 8; random
+/// systems as `dare/random_n*`, $m = n/4$ or 1), Woodbury against general steps only:
+/// n = 4: 72.7 k against 66.2 k; n = 6: 126.9 k against 120.2 k; n = 8: 228.5 k against
+/// 216.2 k; n = 9: 485 k against 543 k; n = 16: 1.73 M against 1.93 M; n = 32: 3.09 M
+/// against 3.23 M.
+const LOW_RANK_FROM: usize = crate::small::MAX_ORDER + 1;
 
 /// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
 /// definite); `scratch` (`n x n`) is overwritten for small orders.
@@ -1218,6 +1230,7 @@ fn finish(
         info: DareInfo {
             method,
             iterations: d.iterations,
+            low_rank_steps: d.low_rank_steps,
             refinement_steps,
             smith_steps,
             residual_evaluations,
@@ -1766,6 +1779,10 @@ mod tests {
                 let mut w = Work::new(n, m);
                 let d = doubling(&p, &t, &params, &mut w).unwrap();
                 assert_eq!(d.iterations, k);
+                // The step form the comment above describes: Woodbury while the rank of
+                // G, m 2^(k-1), is at most n / 2.
+                let woodbury = (1..=k).filter(|&j| m << (j - 1) <= n / 2).count();
+                assert_eq!(d.low_rank_steps, woodbury, "n={n} m={m} k={k}");
                 let mut winv = Mat::<f64>::identity(n, n);
                 faer::linalg::solvers::Solve::solve_in_place(
                     &(Mat::<f64>::identity(n, n) + &gk * &hk).partial_piv_lu(),

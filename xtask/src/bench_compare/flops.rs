@@ -89,28 +89,11 @@ pub fn woodbury_step(n: usize, r: usize, last: bool) -> f64 {
     }
 }
 
-/// How many of the first doubling steps `lqg_linalg::dare` runs in Woodbury form on
-/// order `n` with `m` inputs and a positive definite $\hat Q$ (every benchmark problem:
-/// $Q = I$, no cross weight): none up to order 8 (the fixed-size path has only the general
-/// step) or when $3m > n$; else the first, and each next one while the rank of $G$,
-/// $2^{k-1} m$ at step $k$, is at most $n/2$. These rules repeat `dare.rs`'s
-/// (`LOW_RANK_FROM`, the `factor` of `doubling`); a change there must be made here.
-pub fn woodbury_steps(n: usize, m: usize) -> usize {
-    if n <= 8 || 3 * m > n {
-        return 0;
-    }
-    let mut steps = 1;
-    while (m << steps) <= n / 2 {
-        steps += 1;
-    }
-    steps
-}
-
 /// The flops of `steps` doubling steps as `lqg_linalg::dare` runs them on order `n` with
-/// `m` inputs: the first [`woodbury_steps`] in Woodbury form (step `k` on a factor of rank
-/// $2^{k-1} m$), the others general; the last step skips $G$'s update.
-pub fn doubling(n: usize, m: usize, steps: usize) -> f64 {
-    let woodbury = woodbury_steps(n, m);
+/// `m` inputs: the first `woodbury` in Woodbury form (step `k` on a factor of rank
+/// $2^{k-1} m$; the solver reports how many, `DareInfo::low_rank_steps`), the others
+/// general; the last step skips $G$'s update.
+pub fn doubling(n: usize, m: usize, steps: usize, woodbury: usize) -> f64 {
     (1..=steps)
         .map(|k| {
             let last = k == steps;
@@ -136,12 +119,12 @@ pub struct Kernels {
     pub solves: usize,
 }
 
-/// The order-`n` kernels a DARE call on order `n` with `m` inputs certainly runs, given
-/// its `steps` doubling steps and its `refinement` (a lower bound, for the measured
-/// floors):
+/// The order-`n` kernels a DARE call certainly runs, given its `steps` doubling steps,
+/// the first `woodbury` of them in Woodbury form, and its `refinement` (a lower bound, for
+/// the measured floors):
 /// - every doubling step, in either form, updates $H$ and $A$: `H Y1`, the symmetric
 ///   `A' (H Y1)` and `A Y1`, 2.5 products;
-/// - every general step (after the [`woodbury_steps`]) also forms `W = I + G H` (a
+/// - every general step (after the `woodbury` ones) also forms `W = I + G H` (a
 ///   product), its LU and the solve `Y1 = W^{-1} A`;
 /// - every general step but the last updates $G$: the solve `Y2 = W^{-1} G`, `A Y2` and
 ///   the symmetric `(A Y2) A'`, a solve and 1.5 products;
@@ -153,8 +136,8 @@ pub struct Kernels {
 /// Not counted: the Woodbury steps' work on the factor of $G$ (products with `n x r`
 /// operands), the products with the `m` columns of $B$, the transformation, checks and
 /// copies.
-pub fn certain_kernels(n: usize, m: usize, steps: usize, refinement: Refinement) -> Kernels {
-    let general = steps.saturating_sub(woodbury_steps(n, m));
+pub fn certain_kernels(steps: usize, woodbury: usize, refinement: Refinement) -> Kernels {
+    let general = steps.saturating_sub(woodbury);
     let g_updates = general.saturating_sub(1);
     let squarings = refinement
         .smith_steps
@@ -194,24 +177,24 @@ pub fn smith_step(n: usize) -> f64 {
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps ([`doubling`]), the Newton refinement's Smith steps
+/// B^T$), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the Newton refinement's Smith steps
 /// ([`smith_step`]) and residual evaluations ([`dare_residual`]: the doubling's result,
 /// each candidate), and the closed-loop eigenvalues.
-pub fn dare(n: usize, m: usize, steps: usize, refinement: Refinement) -> f64 {
+pub fn dare(n: usize, m: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
     let eig = 10.0 * cube(n);
     transform
-        + doubling(n, m, steps)
+        + doubling(n, m, steps, woodbury)
         + refinement.smith_steps as f64 * smith_step(n)
         + refinement.residual_evaluations as f64 * dare_residual(n, m)
         + eig
 }
 
 /// `dlqe` on `n` states and `p` outputs: the dual DARE (order `n`, `p` "inputs") from
-/// `steps` doubling steps and its `refinement`, then $M = P C^T (C P C^T + R)^{-1}$ and
+/// `steps` doubling steps (`woodbury` in Woodbury form) and its `refinement`, then $M = P C^T (C P C^T + R)^{-1}$ and
 /// $Z = P - M C P$.
-pub fn dlqe(n: usize, p: usize, steps: usize, refinement: Refinement) -> f64 {
-    dare(n, p, steps, refinement)
+pub fn dlqe(n: usize, p: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
+    dare(n, p, steps, woodbury, refinement)
         + gemm(n, p, n)
         + gemm(p, p, n)
         + cube(p) / 3.0
@@ -269,16 +252,17 @@ mod tests {
             + woodbury_step(n, 32, false)
             + 3.0 * doubling_step(n, false)
             + doubling_step(n, true);
-        assert!(close(doubling(n, 16, 6), want));
-        // Only the second step is general when 4m > n; both when 3m > n or n <= 8.
+        assert!(close(doubling(n, 16, 6, 2), want));
+        // Only the second step is general when 4m > n (one Woodbury step); both when
+        // 3m > n or n <= 8 (none).
         assert!(close(
-            doubling(n, 20, 3),
+            doubling(n, 20, 3, 1),
             woodbury_step(n, 20, false) + doubling_step(n, false) + doubling_step(n, true)
         ));
         let general_two = |n| doubling_step(n, false) + doubling_step(n, true);
-        assert!(close(doubling(n, 22, 2), general_two(n)));
-        assert!(close(doubling(8, 2, 2), general_two(8)));
-        assert_eq!(doubling(n, 16, 0), 0.0);
+        assert!(close(doubling(n, 22, 2, 0), general_two(n)));
+        assert!(close(doubling(8, 2, 2, 0), general_two(8)));
+        assert_eq!(doubling(n, 16, 0, 0), 0.0);
     }
 
     #[test]
@@ -288,16 +272,16 @@ mod tests {
             smith_steps: 0,
             residual_evaluations: 1,
         };
-        let base = dare(64, 16, 7, none);
+        let base = dare(64, 16, 7, 2, none);
         // One more step: the old last step updates G, the new one does not.
-        assert!((dare(64, 16, 8, none) - base - doubling_step(64, false)).abs() < 1e-6);
+        assert!((dare(64, 16, 8, 2, none) - base - doubling_step(64, false)).abs() < 1e-6);
         // A Newton step of 4 Smith steps and one candidate: 4 * 5 n^3 + a residual
         // (4 n^3 + 8 n^2 m + 2 n m^2 = 6.125 n^3 at m = n / 4).
         let newton = Refinement {
             smith_steps: 4,
             residual_evaluations: 2,
         };
-        let extra = (dare(64, 16, 7, newton) - base) / 64f64.powi(3);
+        let extra = (dare(64, 16, 7, 2, newton) - base) / 64f64.powi(3);
         assert!((extra - 26.125).abs() < 1e-12, "{extra}");
         assert_eq!(smith_step(10), 5000.0);
         assert_eq!(dare_residual(2, 1), 32.0 + 24.0 + 4.0 + 8.0);
@@ -305,26 +289,19 @@ mod tests {
         // + transformation (0.6) ~ 103.4 n^3.
         let lead = base / 64f64.powi(3);
         assert!(lead > 103.0 && lead < 104.0, "{lead}");
-        assert!(dlqe(4, 2, 8, newton) > dare(4, 2, 8, newton));
+        assert!(dlqe(4, 2, 8, 0, newton) > dare(4, 2, 8, 0, newton));
     }
 
     #[test]
-    fn woodbury_steps_follow_the_rank_of_g() {
-        // m = n / 4 (the benchmarks): ranks m and 2m <= n / 2, then 4m > n / 2.
-        assert_eq!(woodbury_steps(64, 16), 2);
-        assert_eq!(woodbury_steps(256, 64), 2);
-        // 3m > n: none; 3m <= n < 4m: only the first (rank 2m > n / 2 next).
-        assert_eq!(woodbury_steps(64, 22), 0);
-        assert_eq!(woodbury_steps(64, 20), 1);
-        // m = n / 8 and n / 16: one and two more steps (ranks 4m, 8m <= n / 2).
-        assert_eq!(woodbury_steps(64, 8), 3);
-        assert_eq!(woodbury_steps(64, 4), 4);
-        assert_eq!(woodbury_steps(8, 1), 0);
+    fn woodbury_steps_take_the_rank_of_the_factor() {
+        // m = n / 8: three Woodbury steps on factors of rank m, 2m and 4m, then a general
+        // last step (the rank rules themselves are tested against the solver in
+        // lqg-linalg, `woodbury_steps_match_the_dense_doubling`).
         let three = woodbury_step(64, 8, false)
             + woodbury_step(64, 16, false)
             + woodbury_step(64, 32, false)
             + doubling_step(64, true);
-        assert!((doubling(64, 8, 4) - three).abs() <= 1e-9 * three);
+        assert!((doubling(64, 8, 4, 3) - three).abs() <= 1e-9 * three);
     }
 
     #[test]
@@ -336,7 +313,7 @@ mod tests {
             smith_steps: 0,
             residual_evaluations: 1,
         };
-        let k = certain_kernels(64, 16, 6, none);
+        let k = certain_kernels(6, 2, none);
         assert_eq!((k.products, k.lus, k.solves), (25.0, 4, 7));
         // dare/random_n256: 5 steps (2 Woodbury), a Newton step of 4 Smith steps and
         // two evaluations: 12.5 + 3 + 3 + 3 + 4 * 1.5 + 2 (squarings) = 29.5.
@@ -344,16 +321,20 @@ mod tests {
             smith_steps: 4,
             residual_evaluations: 2,
         };
-        let k = certain_kernels(256, 64, 5, newton);
+        let k = certain_kernels(5, 2, newton);
         assert_eq!((k.products, k.lus, k.solves), (29.5, 3, 5));
         // Every counted kernel is in the flop model: products of 2 n^3, LUs of 2/3 n^3
         // and solves of 2 n^3 flops.
-        for (n, m, steps, r) in [(64, 16, 6, none), (256, 64, 5, newton), (40, 20, 7, newton)] {
-            let k = certain_kernels(n, m, steps, r);
+        for (n, m, steps, woodbury, r) in [
+            (64, 16, 6, 2, none),
+            (256, 64, 5, 2, newton),
+            (40, 20, 7, 0, newton),
+        ] {
+            let k = certain_kernels(steps, woodbury, r);
             let n3 = cube(n);
             let counted =
                 k.products * 2.0 * n3 + k.lus as f64 * 2.0 / 3.0 * n3 + k.solves as f64 * 2.0 * n3;
-            assert!(counted < dare(n, m, steps, r), "n={n}");
+            assert!(counted < dare(n, m, steps, woodbury, r), "n={n}");
         }
     }
 

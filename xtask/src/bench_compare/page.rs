@@ -239,15 +239,15 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let mut text = format!("{what}: {}", named.join(" + "));
     let kernels = || {
         let n = r.info_usize(id, "n").filter(|&n| n >= 64)?;
-        let m = r.info_usize(id, "m")?;
         let steps = r.info_usize(id, "iterations")?;
+        let woodbury = r.info_usize(id, "low_rank_steps")?;
         let refinement = r.refinement(id)?;
         let time = |part: &str| r.median(&format!("parts/{part}_n{n}"));
         Some((
             n,
             steps,
             refinement,
-            flops::certain_kernels(n, m, steps, refinement),
+            flops::certain_kernels(steps, woodbury, refinement),
             [time("matmul")?, time("lu")?, time("solve")?],
         ))
     };
@@ -383,6 +383,10 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
     if let Some(info) = r.info.get(id) {
         let get = |k: &str| info.get(k).and_then(|v| v.as_u64());
         if let (Some(it), Some(rs)) = (get("iterations"), get("refinement_steps")) {
+            let form = match get("low_rank_steps") {
+                Some(w) if w > 0 => format!(" ({w} in Woodbury form)"),
+                _ => String::new(),
+            };
             // Without a Newton step tried (one evaluation, no Smith step) there is nothing
             // to add; a tried step whose correction was negligible ran Smith steps but no
             // evaluation.
@@ -394,7 +398,7 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
             };
             let _ = writeln!(
                 out,
-                "  - Solver: {it} doubling steps and {rs} Newton step(s){work} on this problem."
+                "  - Solver: {it} doubling steps{form} and {rs} Newton step(s){work} on this problem."
             );
         }
         if let (Some(d), Some(s)) = (get("pade_degree"), get("squarings")) {
@@ -899,7 +903,9 @@ mod tests {
         assert!(p.contains(
             "Solver: 8 doubling steps and 1 Newton step(s) (5 Smith steps in the refinement, 2 residual evaluations)"
         ));
-        assert!(p.contains("Solver: 7 doubling steps and 0 Newton step(s) on this problem."));
+        assert!(p.contains(
+            "Solver: 7 doubling steps (2 in Woodbury form) and 0 Newton step(s) on this problem."
+        ));
         // Met goals have no limits entry.
         assert!(!p.contains("- **`dlqe/paper`**"));
         assert!(p.contains("2 of 9 goals met."));

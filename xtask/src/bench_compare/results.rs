@@ -235,6 +235,7 @@ impl Results {
                 self.info_usize(key, "n")?,
                 self.info_usize(key, "m")?,
                 self.info_usize(key, "iterations")?,
+                self.info_usize(key, "low_rank_steps")?,
                 self.refinement(key)?,
             ))
         };
@@ -255,6 +256,7 @@ impl Results {
                 self.info_usize(id, "n")?,
                 self.info_usize(id, "m")?,
                 self.info_usize(id, "iterations")?,
+                self.info_usize(id, "low_rank_steps")?,
                 self.refinement(id)?,
             )),
             "lqg_step/paper" | "filtering_observer_step/paper" => Some(flops::lqg_step(4, 1, 2, 1)),
@@ -341,19 +343,19 @@ pub(crate) mod tests {
         for id in ["dare/paper", "dlqr/paper"] {
             info.insert(
                 id.to_string(),
-                json!({"n": 4, "m": 1, "iterations": 8, "refinement_steps": 1,
-                    "smith_steps": 5, "residual_evaluations": 2}),
+                json!({"n": 4, "m": 1, "iterations": 8, "low_rank_steps": 0,
+                    "refinement_steps": 1, "smith_steps": 5, "residual_evaluations": 2}),
             );
         }
         info.insert(
             "dlqe/paper".into(),
-            json!({"n": 4, "m": 2, "iterations": 7, "refinement_steps": 1,
-                "smith_steps": 6, "residual_evaluations": 3}),
+            json!({"n": 4, "m": 2, "iterations": 7, "low_rank_steps": 0,
+                "refinement_steps": 1, "smith_steps": 6, "residual_evaluations": 3}),
         );
         info.insert(
             "dare/random_n64".into(),
-            json!({"n": 64, "m": 16, "iterations": 7, "refinement_steps": 0,
-                "smith_steps": 0, "residual_evaluations": 1}),
+            json!({"n": 64, "m": 16, "iterations": 7, "low_rank_steps": 2,
+                "refinement_steps": 0, "smith_steps": 0, "residual_evaluations": 1}),
         );
         info.insert(
             "sim/paper_servo_100".into(),
@@ -479,7 +481,7 @@ pub(crate) mod tests {
             smith_steps: 5,
             residual_evaluations: 2,
         };
-        assert_eq!(f, flops::dare(4, 1, 8, newton));
+        assert_eq!(f, flops::dare(4, 1, 8, 0, newton));
         assert_eq!(r.flops("expm/5x5"), flops::expm(5, 7, 0));
         assert_eq!(
             r.flops("lqg_step/random_n64"),

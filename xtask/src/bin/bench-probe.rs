@@ -385,6 +385,7 @@ fn info() -> Result<Value, String> {
             json!({
                 "n": d.a.nrows(), "m": d.b.ncols(),
                 "iterations": s.info.iterations,
+                "low_rank_steps": s.info.low_rank_steps,
                 "refinement_steps": s.info.refinement_steps,
                 "smith_steps": s.info.smith_steps,
                 "residual_evaluations": s.info.residual_evaluations,

@@ -1168,6 +1168,7 @@ fn solve<const N: usize, const V: bool>(
         info: DareInfo {
             method,
             iterations,
+            low_rank_steps: 0,
             refinement_steps,
             smith_steps,
             residual_evaluations,

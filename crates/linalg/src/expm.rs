@@ -587,10 +587,15 @@ impl<'w> AbsPowers<'w> {
 }
 
 /// The exponent `a_exp` with which `|A|` (largest entry `top`) enters the power products
-/// scaled by `2^{-a_exp}`, its largest entry then in `[1, 2)`.
+/// scaled by `2^{-a_exp}`, its largest entry then in `[1, 2)`: the binary exponent of
+/// `top`, read from its bits when it is normal (`floor(log2(top))` in exact arithmetic,
+/// without a call to `log2`, which rounds up to the next integer a few ulps below a power
+/// of two), else from `log2`.
 #[inline(always)]
 pub(crate) fn abs_scale_exponent(top: f64) -> i32 {
-    if top > 0.0 && top.is_finite() {
+    if top.is_normal() {
+        (((top.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1000, 1000)
+    } else if top > 0.0 && top.is_finite() {
         (top.log2().floor() as i32).clamp(-1000, 1000)
     } else {
         0
@@ -1136,6 +1141,39 @@ mod tests {
                 recip_c(m).log2().to_bits(),
                 "m = {m}"
             );
+        }
+    }
+
+    #[test]
+    fn abs_scale_exponent_brings_the_largest_entry_into_one_two() {
+        // Normal values, also a few ulps below a power of two, where floor(log2(x)) of the
+        // rounded logarithm is one too large. The exponent is clamped to [-1000, 1000]
+        // (beyond, the entries are not brought into [1, 2), as before); subnormals go
+        // through log2; zero, infinite and NaN give 0.
+        let mut xs = vec![1.0, 2.0, 0.5, 3.924, 1e300, 1e-300];
+        for k in [-999, -3, 1, 2, 3, 10, 500] {
+            let p = pow2(k);
+            xs.extend([
+                p,
+                p * (1.0 - f64::EPSILON / 2.0),
+                p * (1.0 - f64::EPSILON),
+                p * (1.0 + f64::EPSILON),
+            ]);
+        }
+        for &x in &xs {
+            let e = abs_scale_exponent(x);
+            let scaled = scale_pow2(x, -e);
+            assert!((1.0..2.0).contains(&scaled), "{x:e}: 2^{e}, {scaled}");
+        }
+        // The largest double below 2^10: its logarithm, 10 - 1.6e-16, rounds to 10.
+        let below = pow2(10) * (1.0 - f64::EPSILON / 2.0);
+        assert_eq!(below.log2().floor(), 10.0, "the case log2 rounds up");
+        assert_eq!(abs_scale_exponent(below), 9);
+        assert_eq!(abs_scale_exponent(f64::MIN_POSITIVE), -1000);
+        assert_eq!(abs_scale_exponent(f64::MIN_POSITIVE / 8.0), -1000);
+        assert_eq!(abs_scale_exponent(f64::MAX), 1000);
+        for x in [0.0, f64::INFINITY, f64::NAN] {
+            assert_eq!(abs_scale_exponent(x), 0);
         }
     }
 

@@ -1676,7 +1676,8 @@ mod tests {
     #[test]
     fn info_counts_the_refinement_work() {
         // Orders 4 (the fixed-size path), 16 (converged by the doubling, so the plain
-        // residual needs no Newton step) and 96 (the doubling hands over to Newton).
+        // residual needs no Newton step) and 96 (the doubling hands over to Newton); also
+        // the doubling steps in Woodbury form.
         // Without refinement: one residual evaluation (the doubling's result) and no
         // Smith step. With it: one evaluation more for each candidate, at least one Smith
         // step for each Stein solve, and each accepted step had its candidate evaluated.
@@ -1710,6 +1711,13 @@ mod tests {
             match n {
                 16 => assert_eq!((info.smith_steps, candidates), (0, 0), "{info:?}"),
                 _ => assert!(info.refinement_steps >= 1, "n={n}: {info:?}"),
+            }
+            // m = n / 4: two Woodbury steps (ranks m and 2m <= n / 2) on the general path,
+            // none on the fixed-size one; either way within the steps taken.
+            let woodbury = if n > crate::small::MAX_ORDER { 2 } else { 0 };
+            for i in [none, info] {
+                assert_eq!(i.low_rank_steps, woodbury, "n={n}: {i:?}");
+                assert!(i.low_rank_steps < i.iterations, "n={n}: {i:?}");
             }
         }
     }

@@ -177,9 +177,10 @@ pub fn smith_step(n: usize) -> f64 {
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the Newton refinement's Smith steps
-/// ([`smith_step`]) and residual evaluations ([`dare_residual`]: the doubling's result,
-/// each candidate), and the closed-loop eigenvalues.
+/// B^T$), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the
+/// Newton refinement's Smith steps ([`smith_step`]) and residual evaluations
+/// ([`dare_residual`]: the doubling's result, each candidate), and the closed-loop
+/// eigenvalues.
 pub fn dare(n: usize, m: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
     let eig = 10.0 * cube(n);
@@ -191,8 +192,8 @@ pub fn dare(n: usize, m: usize, steps: usize, woodbury: usize, refinement: Refin
 }
 
 /// `dlqe` on `n` states and `p` outputs: the dual DARE (order `n`, `p` "inputs") from
-/// `steps` doubling steps (`woodbury` in Woodbury form) and its `refinement`, then $M = P C^T (C P C^T + R)^{-1}$ and
-/// $Z = P - M C P$.
+/// `steps` doubling steps (`woodbury` in Woodbury form) and its `refinement`, then
+/// $M = P C^T (C P C^T + R)^{-1}$ and $Z = P - M C P$.
 pub fn dlqe(n: usize, p: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
     dare(n, p, steps, woodbury, refinement)
         + gemm(n, p, n)

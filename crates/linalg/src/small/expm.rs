@@ -180,8 +180,8 @@ impl<const N: usize> AbsPowers<N> {
 }
 
 /// The largest of `xs` and 0, for entries that are not NaN (then the same as folding
-/// with `f64::max`), as one vector maximum per lane: `f64::max` also orders NaN, which
-/// costs a comparison and a blend per entry.
+/// with `f64::max`): one comparison and select per entry, where `f64::max`, which also
+/// orders NaN, takes a second comparison and a blend.
 #[inline(always)]
 fn max_of(xs: &[f64]) -> f64 {
     xs.iter().fold(0.0, |m, &x| if x > m { x } else { m })

@@ -587,19 +587,24 @@ impl<'w> AbsPowers<'w> {
 }
 
 /// The exponent `a_exp` with which `|A|` (largest entry `top`) enters the power products
-/// scaled by `2^{-a_exp}`, its largest entry then in `[1, 2)`: the binary exponent of
-/// `top`, read from its bits when it is normal (`floor(log2(top))` in exact arithmetic,
-/// without a call to `log2`, which rounds up to the next integer a few ulps below a power
-/// of two), else from `log2`.
+/// scaled by `2^{-a_exp}`, its largest entry then in `[1, 2)`: the [`binary_exponent`] of
+/// `top` (`floor(log2(top))` in exact arithmetic; the rounded `log2` reaches the next
+/// integer a few ulps below a power of two), clamped to `[-1000, 1000]` (a subnormal
+/// `top` gives -1000); 0 for a zero or non-finite `top`.
 #[inline(always)]
 pub(crate) fn abs_scale_exponent(top: f64) -> i32 {
-    if top.is_normal() {
-        (((top.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1000, 1000)
-    } else if top > 0.0 && top.is_finite() {
-        (top.log2().floor() as i32).clamp(-1000, 1000)
+    if top > 0.0 && top.is_finite() {
+        binary_exponent(top).clamp(-1000, 1000)
     } else {
         0
     }
+}
+
+/// The unbiased exponent field of `x`: `e` with `x = 2^e (1 + f)`, `0 <= f < 1`, for a
+/// positive normal `x`; -1023 for zero and subnormals.
+#[inline(always)]
+fn binary_exponent(x: f64) -> i32 {
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
 }
 
 /// Keeps the power vector `v` (largest entry `big`, not zero) in range by an exact
@@ -634,10 +639,8 @@ pub(crate) const MAX_ABS_POWER: usize = 27;
 #[inline(always)]
 pub(crate) fn log2_upper(big: f64, exp: i32) -> f64 {
     const MANTISSA: u64 = (1 << 52) - 1;
-    let bits = big.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i32 - 1023;
-    let f = f64::from_bits((bits & MANTISSA) | (1023 << 52)) - 1.0;
-    f64::from(e + exp) + (f * std::f64::consts::LOG2_E).min(1.0)
+    let f = f64::from_bits((big.to_bits() & MANTISSA) | (1023 << 52)) - 1.0;
+    f64::from(binary_exponent(big) + exp) + (f * std::f64::consts::LOG2_E).min(1.0)
 }
 
 /// Upper bound on `log2 || |A|^p ||_1` from the bounds `log2_upper[j]` on
@@ -1148,8 +1151,8 @@ mod tests {
     fn abs_scale_exponent_brings_the_largest_entry_into_one_two() {
         // Normal values, also a few ulps below a power of two, where floor(log2(x)) of the
         // rounded logarithm is one too large. The exponent is clamped to [-1000, 1000]
-        // (beyond, the entries are not brought into [1, 2), as before); subnormals go
-        // through log2; zero, infinite and NaN give 0.
+        // (beyond, the entries are not brought into [1, 2), as before), subnormals
+        // included; zero, infinite and NaN give 0.
         let mut xs = vec![1.0, 2.0, 0.5, 3.924, 1e300, 1e-300];
         for k in [-999, -3, 1, 2, 3, 10, 500] {
             let p = pow2(k);

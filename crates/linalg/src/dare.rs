@@ -597,9 +597,9 @@ fn doubling(
         1.0
     };
     w.ak.copy_from_slice(&t.a);
-    for i in 0..nn {
-        w.gk[i] = c * t.g[i];
-        w.hk[i] = t.q[i] / c;
+    for ((gk, hk), (g, q)) in w.gk.iter_mut().zip(&mut w.hk).zip(t.g.iter().zip(&t.q)) {
+        *gk = c * g;
+        *hk = q / c;
     }
     // With Q_hat positive definite every H_k is, and the next increment of H is bounded
     // by the current A_k (see `next_change_bound`). So the doubling can stop when that
@@ -666,8 +666,8 @@ fn doubling(
         // symmetric); the increment is kept in t2 to measure it.
         dense::gemm(&mut w.t1, false, 1.0, &w.hk, Op::N, y1, Op::N, n, n, n);
         gemm_symmetric(&mut w.t2, false, 1.0, &w.ak, Op::T, &w.t1, Op::N, n, n);
-        for i in 0..nn {
-            w.hk[i] += w.t2[i];
+        for (h, d) in w.hk.iter_mut().zip(&w.t2) {
+            *h += d;
         }
         if n < FAER_THRESHOLD {
             dense::symmetrize_in_place(&mut w.hk, n);
@@ -923,7 +923,10 @@ pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
             row_sums = row_sums.max(s);
         }
     }
-    let fro = dense::norm_fro(a);
+    // The sum of squares in four lanes (`norm_fro_fast`) rather than the scaled one-chain
+    // `norm_fro`: at order 64 the bound takes 2.9 us against 9.1 us (minimum over 2000
+    // batches of 20 calls).
+    let fro = dense::norm_fro_fast(a);
     (n as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
 }
 
@@ -972,8 +975,8 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
     }
     let axa = dense::norm_fro_fast(&w.res);
     let tk = dense::norm_fro_fast(&w.t1);
-    for i in 0..n * n {
-        w.res[i] += p.q[i] - x[i] - w.t1[i];
+    for ((r, q), (x, t)) in w.res.iter_mut().zip(&p.q).zip(x.iter().zip(&w.t1)) {
+        *r += q - x - t;
     }
     if compensated {
         compensated_residual(&mut w.res, p, x, &w.k);
@@ -1178,8 +1181,8 @@ fn finish(
             if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(&x, n, n) {
                 break;
             }
-            for i in 0..nn {
-                candidate[i] = x[i] + delta[i];
+            for (c, (x, d)) in candidate.iter_mut().zip(x.iter().zip(&delta)) {
+                *c = x + d;
             }
             dense::symmetrize_in_place(&mut candidate, n);
             residual_evaluations += 1;
@@ -1398,7 +1401,7 @@ mod tests {
                 }
                 row_sums = row_sums.max(s);
             }
-            let fro = dense::norm_fro(a);
+            let fro = dense::norm_fro_fast(a);
             (n as f64).sqrt() * (fro * fro).min(dense::norm1(a, n, n) * row_sums)
         };
         for n in [1, 3, 8, 63, 64, 65, 130] {

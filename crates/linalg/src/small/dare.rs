@@ -537,7 +537,7 @@ fn doubling<const N: usize, const V: bool>(
 
 /// `crate::dare::next_change_bound` on an array, with the same operations in the same
 /// order (1-norm and largest row sum each summed in index order, the Frobenius norm by
-/// `dense::norm_fro`), hence the same value (tested): that keeps the doubling's stop,
+/// `dense::norm_fro_fast`), hence the same value (tested): that keeps the doubling's stop,
 /// and so its iteration count, that of the general path.
 #[inline(always)]
 fn next_change_bound<const N: usize, const V: bool>(a: &Sq<N>) -> f64 {
@@ -552,7 +552,7 @@ fn next_change_bound<const N: usize, const V: bool>(a: &Sq<N>) -> f64 {
     for s in rows {
         row_sums = row_sums.max(s);
     }
-    let fro = dense::norm_fro(a.as_flattened());
+    let fro = dense::norm_fro_fast(a.as_flattened());
     (N as f64).sqrt() * (fro * fro).min(norm1 * row_sums)
 }
 

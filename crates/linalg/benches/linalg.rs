@@ -1,4 +1,5 @@
-//! Criterion benchmarks of the numerical core: `expm/5x5`, `dare/paper` and
+//! Criterion benchmarks of the numerical core: `expm/5x5` (and `expm_into/5x5`, the same
+//! exponential into a preallocated matrix), `dare/paper` and
 //! `dare/random_n{4,8,16,32,64,128,256,400}`, on the problem files of
 //! `cargo xtask bench-problems` (`target/bench-problems/`), the same matrices the peers
 //! of `cargo xtask bench-compare` time. Goals and measured medians: `docs/performance.md`.
@@ -22,13 +23,22 @@ use faer::linalg::triangular_solve::{
     solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Accum, Mat, MatRef, Par};
-use lqg_linalg::{DareParams, dare, eigenvalues, expm};
+use lqg_linalg::{DareParams, dare, eigenvalues, expm, expm_into};
 use std::hint::black_box;
 
 fn bench_expm(c: &mut Criterion) {
     let m = problem_file::mat(&problem_file::load("paper"), "expm_input");
     c.bench_function("expm/5x5", |bch| {
         bch.iter(|| expm(black_box(m.as_ref())).unwrap())
+    });
+    // The same exponential into a preallocated matrix: the kernel without the returned
+    // matrix's allocation.
+    let mut out = Mat::<f64>::zeros(5, 5);
+    c.bench_function("expm_into/5x5", |bch| {
+        bch.iter(|| {
+            expm_into(black_box(m.as_ref()), out.as_mut()).unwrap();
+            black_box(&out);
+        })
     });
 }
 

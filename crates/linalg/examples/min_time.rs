@@ -1,6 +1,6 @@
 //! Minimum-of-batches timing of the small kernels on the paper's matrices, robust to other
 //! processes sharing the cores (each batch is short; the minimum over many batches is the
-//! undisturbed cost). Usage: `cargo run -p lqg-linalg --release --example min_time -- expm|dare`.
+//! undisturbed cost). Usage: `cargo run -p lqg-linalg --release --example min_time -- expm|expm_into|dare`.
 //! Criterion (`cargo bench`) stays the reference for the goals; this is for A/B comparisons
 //! while the machine is busy.
 
@@ -48,6 +48,14 @@ fn main() {
                 black_box(lqg_linalg::expm(black_box(m.as_ref())).unwrap());
             });
             println!("expm/5x5 min {ns:.1} ns");
+        }
+        "expm_into" => {
+            let mut out = Mat::<f64>::zeros(5, 5);
+            let ns = min_ns(|| {
+                lqg_linalg::expm_into(black_box(m.as_ref()), out.as_mut()).unwrap();
+                black_box(&out);
+            });
+            println!("expm_into/5x5 min {ns:.1} ns");
         }
         "dare" => {
             let p = lqg_plant_free_paper_lqr();

@@ -16,7 +16,7 @@
 
 use crate::dense::{self, Lu, Op};
 use crate::{LinalgError, check, small};
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
 /// What the scaling-and-squaring run did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,6 +149,60 @@ pub fn expm_with_info(a: MatRef<'_, f64>) -> Result<ExpmOutput, LinalgError> {
     if let Some(out) = small::expm::expm(a) {
         return out.map(|(value, info)| ExpmOutput { value, info });
     }
+    general(a, n, |e| dense::to_mat(e, n, n)).map(|(value, info)| ExpmOutput { value, info })
+}
+
+/// $e^A$ written into `out` (MATLAB `expm`), for callers that exponentiate in a loop
+/// (discretization inside a parameter sweep, gain scheduling): the same result as
+/// [`expm_with_info`], bit for bit, without allocating the returned matrix. Up to order 8
+/// nothing is allocated; above, the call allocates its workspace.
+///
+/// `out` may be any `n x n` view (for instance a block of a larger matrix); it is written
+/// only when the call succeeds, and left as it was on every error.
+///
+/// # Errors
+///
+/// Those of [`expm_with_info`], and [`LinalgError::Dimension`] (named `out`) when `out`
+/// is not of the shape of `a`.
+///
+/// # Example
+///
+/// The zero-order-hold blocks of a double integrator, written into a preallocated matrix:
+///
+/// ```
+/// use faer::{Mat, mat};
+/// use lqg_linalg::expm_into;
+///
+/// let h = 0.5_f64;
+/// let mut e = Mat::<f64>::zeros(3, 3);
+/// let info = expm_into(mat![[0.0, h, 0.0], [0.0, 0.0, h], [0.0, 0.0, 0.0]].as_ref(), e.as_mut())?;
+/// assert_eq!((e[(0, 1)], e[(0, 2)], e[(1, 2)]), (h, h * h / 2.0, h));
+/// assert_eq!(info.squarings, 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn expm_into(a: MatRef<'_, f64>, mut out: MatMut<'_, f64>) -> Result<ExpmInfo, LinalgError> {
+    let n = check::square("a", a)?;
+    check::shape("out", out.as_ref(), n, n, || format!("{n}x{n} (as a)"))?;
+    if let Some(info) = small::expm::expm_into(a, out.as_mut()) {
+        return info;
+    }
+    general(a, n, |e| {
+        for j in 0..n {
+            for i in 0..n {
+                out[(i, j)] = e[i + j * n];
+            }
+        }
+    })
+    .map(|((), info)| info)
+}
+
+/// The general kernel for a square `a` of order `n` (above the fixed-size orders), with the
+/// checks of [`expm_with_info`]; `emit` receives the finite result (column-major).
+fn general<T>(
+    a: MatRef<'_, f64>,
+    n: usize,
+    emit: impl FnOnce(&[f64]) -> T,
+) -> Result<(T, ExpmInfo), LinalgError> {
     check::finite("a", a)?;
     let nn = n * n;
     // One allocation for the input copy, the result and the workspace.
@@ -169,10 +223,7 @@ pub fn expm_with_info(a: MatRef<'_, f64>) -> Result<ExpmOutput, LinalgError> {
             value: out[k],
         });
     }
-    Ok(ExpmOutput {
-        value: dense::to_mat(out, n, n),
-        info,
-    })
+    Ok((emit(out), info))
 }
 
 /// Workspace length of [`expm_core`]: nine `n x n` matrices and two vectors.
@@ -1584,6 +1635,97 @@ mod tests {
             }),
         );
         check(mat![[709.0]], Ok(()));
+    }
+
+    #[test]
+    fn expm_into_gives_the_bits_of_expm_into_any_view() {
+        // Tolerance: none (the same kernels). Orders on the fixed-size path (1, 5, 8) and
+        // the general one (9, 30), norms that select low degrees and squarings, into a
+        // contiguous matrix and into a block of a larger one (strided columns); the entries
+        // around the block stay untouched.
+        for n in [1, 5, 8, 9, 30] {
+            for norm in [0.1, 3.0, 40.0] {
+                let a = filled(n, 0.3 + n as f64, norm);
+                let view = MatRef::from_column_major_slice(&a, n, n);
+                let want = expm_with_info(view).unwrap();
+                let mut dense_out = Mat::<f64>::zeros(n, n);
+                assert_eq!(expm_into(view, dense_out.as_mut()).unwrap(), want.info);
+                let mut big = Mat::<f64>::from_fn(n + 3, n + 2, |i, j| (i * 100 + j) as f64);
+                let info = expm_into(view, big.as_mut().submatrix_mut(2, 1, n, n)).unwrap();
+                assert_eq!(info, want.info);
+                for j in 0..n + 2 {
+                    for i in 0..n + 3 {
+                        let inside = (2..n + 2).contains(&i) && (1..n + 1).contains(&j);
+                        let got = big[(i, j)];
+                        if inside {
+                            let w = want.value[(i - 2, j - 1)];
+                            assert_eq!(got.to_bits(), w.to_bits(), "n = {n}, ({i}, {j})");
+                            assert_eq!(dense_out[(i - 2, j - 1)].to_bits(), w.to_bits());
+                        } else {
+                            assert_eq!(got, (i * 100 + j) as f64, "n = {n}: outside the block");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn expm_into_checks_out_and_leaves_it_alone_on_errors() {
+        use faer::mat;
+        let mut out = Mat::<f64>::from_fn(2, 3, |i, j| (i + 10 * j) as f64);
+        let got = expm_into(mat![[1.0, 0.0], [0.0, 1.0]].as_ref(), out.as_mut());
+        assert_eq!(
+            got,
+            Err(LinalgError::Dimension {
+                name: "out",
+                expected: "2x2 (as a)".into(),
+                rows: 2,
+                cols: 3,
+            })
+        );
+        // Input and overflow errors, on both paths: `out` keeps its entries.
+        for n in [1, 12] {
+            let fill = |i: usize, j: usize| (i + 10 * j) as f64;
+            let mut out = Mat::<f64>::from_fn(n, n, fill);
+            let mut a = Mat::<f64>::identity(n, n);
+            a[(0, 0)] = 710.0;
+            let got = expm_into(a.as_ref(), out.as_mut());
+            assert!(
+                matches!(
+                    got,
+                    Err(LinalgError::NonFinite {
+                        name: "expm(a)",
+                        row: 0,
+                        col: 0,
+                        ..
+                    })
+                ),
+                "n = {n}: {got:?}"
+            );
+            a[(0, 0)] = f64::NAN;
+            let got = expm_into(a.as_ref(), out.as_mut());
+            assert!(
+                matches!(
+                    got,
+                    Err(LinalgError::NonFinite {
+                        name: "a",
+                        row: 0,
+                        col: 0,
+                        ..
+                    })
+                ),
+                "n = {n}: {got:?}"
+            );
+            assert_eq!(out, Mat::<f64>::from_fn(n, n, fill), "n = {n}");
+        }
+        assert!(matches!(
+            expm_into(
+                Mat::<f64>::zeros(0, 0).as_ref(),
+                Mat::<f64>::zeros(0, 0).as_mut()
+            ),
+            Err(LinalgError::Empty { name: "a", .. })
+        ));
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //! Riccati equation (DARE), the discrete Lyapunov (Stein) equation and the small helpers the
 //! other crates share.
 //!
-//! - [`expm`]: $e^A$ by scaling and squaring with Padé approximants (Higham 2005).
+//! - [`expm`]: $e^A$ by scaling and squaring with Padé approximants (Al-Mohy & Higham
+//!   2009); [`expm_into`] writes it into a caller's matrix without allocating.
 //! - [`dare`]: the stabilizing solution of
 //!   $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$, verified, with
 //!   [`dare_condition`] for a condition estimate and a forward-error bound.
@@ -10,7 +11,8 @@
 //! - [`eigenvalues`], [`spectral_radius`], [`symmetrize`], [`is_positive_definite`],
 //!   [`is_positive_semidefinite`].
 //!
-//! Matrices come in as faer views ([`faer::MatRef`]) and go out as owned [`faer::Mat`].
+//! Matrices come in as faer views ([`faer::MatRef`]) and go out as owned [`faer::Mat`]
+//! (or, for [`expm_into`], into a [`faer::MatMut`]).
 //! Every routine validates its input and returns a [`LinalgError`] naming the argument at
 //! fault; none panics on user data.
 //!
@@ -46,7 +48,7 @@ pub use dare::{
 pub use dense::end_faer_simd;
 pub use eig::eigenvalues;
 pub use error::LinalgError;
-pub use expm::{ExpmInfo, ExpmOutput, expm, expm_with_info};
+pub use expm::{ExpmInfo, ExpmOutput, expm, expm_into, expm_with_info};
 pub use helpers::{is_positive_definite, is_positive_semidefinite, spectral_radius, symmetrize};
 pub use stein::{SteinSolution, stein};
 

@@ -24,7 +24,7 @@ pub const TARGETS: &[BenchTarget] = &[
     BenchTarget {
         package: "lqg-linalg",
         bench: "linalg",
-        filter: r"^(expm/5x5|dare/paper|dare/random_n[0-9]+|parts/.*)$",
+        filter: r"^(expm/5x5|expm_into/5x5|dare/paper|dare/random_n[0-9]+|parts/.*)$",
     },
     BenchTarget {
         package: "lqg-plant",
@@ -267,7 +267,7 @@ mod tests {
     #[test]
     fn combined_filter_joins_the_alternatives() {
         let f = combined_filter();
-        assert!(f.starts_with("^(expm/5x5|dare/paper|"));
+        assert!(f.starts_with("^(expm/5x5|expm_into/5x5|dare/paper|"));
         assert!(f.ends_with("|noise/.*)$"));
         assert!(!f.contains("$|") && !f.contains("|^"));
     }

@@ -97,6 +97,7 @@ fn pct(f: f64) -> String {
 fn our_ids(r: &Results) -> Vec<String> {
     let mut ids: Vec<String> = [
         "expm/5x5",
+        "expm_into/5x5",
         "c2d/paper",
         "dare/paper",
         "dare/paper_filter",

@@ -30,6 +30,7 @@ pub struct Profile {
 /// full study (a sort serves samples under 256 values), 5x fewer than the benchmark.
 pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("expm/5x5", 20, 220, None),
+    ("expm_into/5x5", 20, 220, None),
     ("c2d/paper", 20, 220, None),
     ("dare/paper", 20, 120, None),
     ("dlqe/paper", 20, 120, None),

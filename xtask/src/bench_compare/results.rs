@@ -246,7 +246,7 @@ impl Results {
             Some(flops::sim_step(n, m, p, 1))
         };
         match id {
-            "expm/5x5" | "c2d/paper" => {
+            "expm/5x5" | "expm_into/5x5" | "c2d/paper" => {
                 let d = self.info_usize(id, "pade_degree")?;
                 let s = self.info_usize(id, "squarings")?;
                 flops::expm(self.info_usize(id, "n")?, d, s as u32)

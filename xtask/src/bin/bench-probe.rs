@@ -26,7 +26,7 @@ use std::time::Instant;
 use faer::{Accum, Mat, Par};
 use lqg_control::{Lqg, ServoMap, dlqr};
 use lqg_estimation::{FilteringObserver, dlqe};
-use lqg_linalg::{DareParams, dare, expm, expm_with_info};
+use lqg_linalg::{DareParams, dare, expm, expm_into, expm_with_info};
 use lqg_plant::{ContinuousStateSpace, Discretization, c2d};
 use lqg_sim::{MonteCarloOptions, Scenario, Signal, Simulation, Trajectory, Workspace};
 use problem_file as pf;
@@ -70,6 +70,7 @@ static GLOBAL: Counting = Counting;
 /// The benchmarks the probe knows, with the criterion id each mirrors.
 const IDS: &[&str] = &[
     "expm/5x5",
+    "expm_into/5x5",
     "c2d/paper",
     "dare/paper",
     "dare/random_n16",
@@ -92,6 +93,7 @@ struct Dare {
 /// One benchmark's prepared data; [`Case::call`] is one timed call of the criterion bench.
 enum Case {
     Expm(Mat<f64>),
+    ExpmInto(Mat<f64>, Mat<f64>),
     C2d(Box<ContinuousStateSpace>, f64),
     Dare(Dare),
     Dlqe(Dare, Mat<f64>),
@@ -153,6 +155,7 @@ impl Case {
         let paper = pf::try_load("paper")?;
         Ok(match id {
             "expm/5x5" => Case::Expm(pf::try_mat(&paper, "expm_input")?),
+            "expm_into/5x5" => Case::ExpmInto(pf::try_mat(&paper, "expm_input")?, Mat::zeros(5, 5)),
             "c2d/paper" => Case::C2d(
                 Box::new(
                     ContinuousStateSpace::new(
@@ -235,6 +238,10 @@ impl Case {
         match self {
             Case::Expm(m) => {
                 black_box(expm(black_box(m.as_ref())).unwrap());
+            }
+            Case::ExpmInto(m, out) => {
+                expm_into(black_box(m.as_ref()), out.as_mut()).unwrap();
+                black_box(&*out);
             }
             Case::C2d(sys, dt) => {
                 black_box(c2d(black_box(sys), *dt, Discretization::ZeroOrderHold).unwrap());
@@ -415,6 +422,7 @@ fn info() -> Result<Value, String> {
         "n": 5, "pade_degree": e.info.pade_degree, "squarings": e.info.squarings,
     });
     out.insert("expm/5x5".into(), expm_info.clone());
+    out.insert("expm_into/5x5".into(), expm_info.clone());
     out.insert("c2d/paper".into(), expm_info);
     let sim = paper_sim(&paper)?;
     let (n, m, p) = sim.dims();

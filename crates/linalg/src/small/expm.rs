@@ -14,7 +14,7 @@ use crate::expm::{
     power_bound, scale_pow2, shape_of, squarings_for,
 };
 use crate::{LinalgError, check, dense};
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
 /// $e^A$ and what the run did for a square `a` of order at most
 /// [`MAX_ORDER`](super::MAX_ORDER), with the errors of `crate::expm_with_info` for a
@@ -24,34 +24,12 @@ use faer::{Mat, MatRef};
 pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), LinalgError>> {
     fn go<const N: usize>(a: MatRef<'_, f64>) -> Result<(Mat<f64>, ExpmInfo), LinalgError> {
         let mut m = zeros::<N>();
-        for (j, col) in m.iter_mut().enumerate() {
-            match a.col(j).try_as_col_major() {
-                Some(src) if src.nrows() == N => col.copy_from_slice(src.as_slice()),
-                _ => {
-                    for (i, x) in col.iter_mut().enumerate() {
-                        *x = a[(i, j)];
-                    }
-                }
-            }
-        }
-        if !dense::all_finite(m.as_flattened()) {
-            // Names the first non-finite entry.
-            check::finite("a", a)?;
-        }
+        load_finite(a, &mut m)?;
         // Allocated before the kernel runs: the allocator's integer work then overlaps the
         // kernel's floating-point work.
         let mut value = Mat::<f64>::zeros(N, N);
         let (e, info) = expm_dispatch(&m);
-        let flat = e.as_flattened();
-        if !dense::all_finite(flat) {
-            let k = flat.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return Err(LinalgError::NonFinite {
-                name: "expm(a)",
-                row: k % N,
-                col: k / N,
-                value: flat[k],
-            });
-        }
+        check_result(&e)?;
         for (j, col) in e.iter().enumerate() {
             value.col_as_slice_mut(j).copy_from_slice(col);
         }
@@ -61,6 +39,76 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), Li
         return None;
     }
     by_order!(a.nrows(), go, a)
+}
+
+/// [`expm`] into `out` (of the shape of `a`, checked by the caller), written only when the
+/// result is finite; no allocation.
+pub(crate) fn expm_into(
+    a: MatRef<'_, f64>,
+    out: MatMut<'_, f64>,
+) -> Option<Result<ExpmInfo, LinalgError>> {
+    fn go<const N: usize>(
+        (a, mut out): (MatRef<'_, f64>, MatMut<'_, f64>),
+    ) -> Result<ExpmInfo, LinalgError> {
+        let mut m = zeros::<N>();
+        load_finite(a, &mut m)?;
+        let (e, info) = expm_dispatch(&m);
+        check_result(&e)?;
+        for (j, col) in e.iter().enumerate() {
+            match out.as_mut().col_mut(j).try_as_col_major_mut() {
+                Some(dst) => dst.as_slice_mut().copy_from_slice(col),
+                None => {
+                    for (i, v) in col.iter().enumerate() {
+                        out[(i, j)] = *v;
+                    }
+                }
+            }
+        }
+        Ok(info)
+    }
+    if a.nrows() != a.ncols() || a.nrows() > super::MAX_ORDER {
+        return None;
+    }
+    by_order!(a.nrows(), go, (a, out))
+}
+
+/// Copies the `N x N` matrix `a` into `m`, or returns the error naming its first
+/// non-finite entry. (Filling the caller's array rather than returning it in a `Result`
+/// spares a copy of the array: 54 instructions of `expm/5x5`, callgrind.)
+#[inline(always)]
+fn load_finite<const N: usize>(a: MatRef<'_, f64>, m: &mut Sq<N>) -> Result<(), LinalgError> {
+    for (j, col) in m.iter_mut().enumerate() {
+        match a.col(j).try_as_col_major() {
+            Some(src) if src.nrows() == N => col.copy_from_slice(src.as_slice()),
+            _ => {
+                for (i, x) in col.iter_mut().enumerate() {
+                    *x = a[(i, j)];
+                }
+            }
+        }
+    }
+    if !dense::all_finite(m.as_flattened()) {
+        // Names the first non-finite entry.
+        check::finite("a", a)?;
+    }
+    Ok(())
+}
+
+/// The error of `crate::expm` for a result with a non-finite entry (the first in
+/// column-major order), if any.
+#[inline(always)]
+fn check_result<const N: usize>(e: &Sq<N>) -> Result<(), LinalgError> {
+    let flat = e.as_flattened();
+    if dense::all_finite(flat) {
+        return Ok(());
+    }
+    let k = flat.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(LinalgError::NonFinite {
+        name: "expm(a)",
+        row: k % N,
+        col: k / N,
+        value: flat[k],
+    })
 }
 
 /// The kernel's raw result for a finite `a` of order 1 to 8, without the checks of

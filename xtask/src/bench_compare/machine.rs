@@ -25,6 +25,38 @@ pub struct Machine {
     pub os: String,
 }
 
+/// One line of the peak history (`<target>/bench-compare/peak_history.json`): the best
+/// one-thread peak of a run, so that a later run on the same machine can tell a busy host
+/// from a slow one (a host loaded for the whole run lowers the peak before and after the
+/// benchmarks alike).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PeakRecord {
+    /// Date of the run (UTC).
+    pub date: String,
+    /// `model name` of the CPU.
+    pub cpu: String,
+    /// Logical CPUs.
+    pub cores: usize,
+    /// faer's one-thread matmul peak, GFlop/s.
+    pub one_thread_gflops: f64,
+}
+
+/// The best record for this CPU model and core count in `history`, if any.
+pub fn best_recorded<'h>(history: &'h [PeakRecord], m: &Machine) -> Option<&'h PeakRecord> {
+    history
+        .iter()
+        .filter(|r| r.cpu == m.cpu && r.cores == m.cores && r.one_thread_gflops.is_finite())
+        .max_by(|a, b| a.one_thread_gflops.total_cmp(&b.one_thread_gflops))
+}
+
+/// The records in `path` (none if it is missing or unreadable: the history is a hint).
+pub fn read_peak_history(path: &Path) -> Vec<PeakRecord> {
+    std::fs::read(path)
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok())
+        .unwrap_or_default()
+}
+
 /// The first `model name` in a /proc/cpuinfo text.
 pub fn cpu_model(cpuinfo: &str) -> Option<String> {
     cpuinfo
@@ -238,6 +270,45 @@ impl LoadSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn best_recorded_peak_is_per_machine() {
+        let m = |cpu: &str, cores| Machine {
+            cpu: cpu.into(),
+            cores,
+            simd: vec![],
+            memory_gib: 1.0,
+            os: String::new(),
+        };
+        let rec = |cpu: &str, cores, g| PeakRecord {
+            date: "2026-12-18".into(),
+            cpu: cpu.into(),
+            cores,
+            one_thread_gflops: g,
+        };
+        let h = vec![
+            rec("AMD EPYC", 2, 38.0),
+            rec("AMD EPYC", 2, 41.3),
+            rec("AMD EPYC", 2, f64::NAN),
+            rec("AMD EPYC", 4, 50.0),
+            rec("Intel Xeon", 2, 60.0),
+        ];
+        assert_eq!(
+            best_recorded(&h, &m("AMD EPYC", 2))
+                .unwrap()
+                .one_thread_gflops,
+            41.3
+        );
+        assert!(best_recorded(&h, &m("AMD EPYC", 8)).is_none());
+        // Round trip through the file format; a missing file is an empty history.
+        let dir = std::env::temp_dir().join(format!("lqg-peak-history-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("peak_history.json");
+        assert!(read_peak_history(&path).is_empty());
+        std::fs::write(&path, serde_json::to_vec(&h[..2]).unwrap()).unwrap();
+        assert_eq!(read_peak_history(&path), h[..2].to_vec());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn cpuinfo_fields() {

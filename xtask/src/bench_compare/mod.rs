@@ -5,8 +5,11 @@
 //!
 //! Steps, in order (each printed as it starts):
 //! 1. write the problem files (`problems.rs`) into `<target>/bench-problems/`;
-//! 2. build and run the criterion benches with short warm-up and measurement times;
-//! 3. `bench-probe` (release): matmul peak, solver step counts, allocations per call;
+//! 2. build `bench-probe` (release) and measure the one-thread matmul peak, then build and
+//!    run the criterion benches with short warm-up and measurement times;
+//! 3. `bench-probe`: the matmul peaks again (the page compares the one-thread peak with
+//!    the first: a drop means other processes took the core while the medians were
+//!    taken), solver step counts, allocations per call;
 //! 4. the peers: a venv under `~/.cache/lqg/` (created and pip-installed when missing,
 //!    reused after), `scripts/peers/bench_peers.py`, and `scripts/peers/bench_octave.m`
 //!    when `octave-cli` is installed; a missing peer is a note on the page, never a
@@ -119,6 +122,36 @@ fn probe_json(probe: &Path, problems: &Path, arg: &str) -> Result<Value, String>
     serde_json::from_slice(&out.stdout).map_err(|e| format!("bench-probe {arg}: {e}"))
 }
 
+/// Builds `bench-probe` (release) and returns its path.
+fn build_probe(root: &Path, start: &Instant, log: &Path) -> Result<PathBuf, String> {
+    step(
+        start,
+        "bench-probe: build (release), peak before the benchmarks",
+    );
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let logf = || {
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
+            .map_err(|e| format!("{}: {e}", log.display()))
+    };
+    let status = Command::new(&cargo)
+        .current_dir(root)
+        .args(["build", "--release", "-p", "xtask", "--bin", "bench-probe"])
+        .stdout(logf()?)
+        .stderr(logf()?)
+        .status()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!(
+            "building bench-probe failed; see {}",
+            log.display()
+        ));
+    }
+    Ok(target_dir(root).join("release").join("bench-probe"))
+}
+
 fn run(root: &Path, opts: &Options) -> Result<(), String> {
     let start = Instant::now();
     let load = machine::LoadSampler::start();
@@ -145,6 +178,10 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
         ),
     );
     let since = SystemTime::now();
+    let probe = build_probe(root, &start, &log)?;
+    // The one-thread peak before and after the criterion run: how much the host's state
+    // moved while the medians were taken (see `Peak::swing`).
+    let peak_before = probe_json(&probe, &problems_dir, "peak")?;
     criterion::run(root, &problems_dir, warm, meas, &log)?;
     let ours = criterion::read_results(&target.join("criterion"), since)?;
     let missing: Vec<&str> = results::GOALS
@@ -160,38 +197,15 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
         ));
     }
 
-    step(
-        &start,
-        "bench-probe: build (release), peak, solver info, allocations",
-    );
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let logf = || {
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&log)
-            .map_err(|e| format!("{}: {e}", log.display()))
-    };
-    let status = Command::new(&cargo)
-        .current_dir(root)
-        .args(["build", "--release", "-p", "xtask", "--bin", "bench-probe"])
-        .stdout(logf()?)
-        .stderr(logf()?)
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "building bench-probe failed; see {}",
-            log.display()
-        ));
-    }
-    let probe = target.join("release").join("bench-probe");
+    step(&start, "bench-probe: peak, solver info, allocations");
     let peak_v = probe_json(&probe, &problems_dir, "peak")?;
     let info_v = probe_json(&probe, &problems_dir, "info")?;
     let alloc_v = probe_json(&probe, &problems_dir, "alloc")?;
     let num = |v: &Value, k: &str| v.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
     let mut peak = Peak {
         faer_one: num(&peak_v, "one_thread_gflops"),
+        faer_one_before: Some(num(&peak_before, "one_thread_gflops")),
+        recorded_best: None,
         faer_two: num(&peak_v, "two_threads_gflops"),
         numpy_one: None,
     };
@@ -298,6 +312,23 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
     }
 
     let m = machine::machine();
+    // The best peak earlier runs recorded on this machine, then this run's, appended.
+    let history_path = work.join("peak_history.json");
+    let mut history = machine::read_peak_history(&history_path);
+    peak.recorded_best =
+        machine::best_recorded(&history, &m).map(|r| (r.one_thread_gflops, r.date.clone()));
+    let run_best = peak.faer_one.max(peak.faer_one_before.unwrap_or(f64::NAN));
+    if run_best.is_finite() {
+        history.push(machine::PeakRecord {
+            date: machine::today(),
+            cpu: m.cpu.clone(),
+            cores: m.cores,
+            one_thread_gflops: run_best,
+        });
+        let json = serde_json::to_vec_pretty(&history).map_err(|e| e.to_string())?;
+        std::fs::write(&history_path, json)
+            .map_err(|e| format!("{}: {e}", history_path.display()))?;
+    }
     let mc_threads = std::env::var("RAYON_NUM_THREADS")
         .ok()
         .and_then(|v| v.parse().ok())

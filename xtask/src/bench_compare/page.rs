@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use super::flops;
 use super::problems::{MC_RUNS, SIM_NORMALS_PER_STEP};
-use super::results::{GOALS, MC_ID, Results, SIM_STEPS, Verdict};
+use super::results::{GOALS, MC_ID, Peak, Results, SIM_STEPS, Verdict};
 use super::stats::power_fit;
 
 /// The peers in column order: (key, heading).
@@ -91,6 +91,63 @@ fn pct(f: f64) -> String {
     } else {
         format!("{:.2} %", 100.0 * f)
     }
+}
+
+/// How much slower than a quiet host (see `Peak::swing` and `Peak::shortfall`) the run's
+/// peaks may read before the page says the host was not quiet.
+const QUIET_MARGIN: f64 = 0.05;
+
+/// What the peaks say about the verdicts: the one-thread peak before and after the
+/// criterion run, and the best recorded on this machine by earlier runs (a host busy for
+/// the whole run lowers both alike). With the larger of the swing and the shortfall at
+/// most [`QUIET_MARGIN`], that the host was quiet; above it, which verdicts lie within
+/// that margin of their limit (a median taken on a busy core can be that much slower, so
+/// those verdicts are not settled by the run). `None` without the measurement before.
+fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
+    let p = peak?;
+    let before = p.faer_one_before?;
+    let mut head = format!(
+        "Host state: faer's one-thread peak read {} GFlop/s before the benchmarks and {} after them",
+        sig3(before),
+        sig3(p.faer_one)
+    );
+    match &p.recorded_best {
+        Some((best, date)) => {
+            let _ = write!(
+                head,
+                "; the best recorded on this machine is {} ({date})",
+                sig3(*best)
+            );
+        }
+        None => head.push_str("; no earlier run recorded a peak on this machine"),
+    }
+    let margin = p.swing().max(p.shortfall());
+    if margin <= QUIET_MARGIN {
+        return Some(format!(
+            "{head}. All within {:.0} %: the host was quiet.",
+            100.0 * QUIET_MARGIN
+        ));
+    }
+    let close: Vec<String> = verdicts
+        .iter()
+        .filter(|v| {
+            v.speedup_needed()
+                .is_some_and(|x| (x - 1.0).abs() <= margin)
+        })
+        .map(|v| format!("`{}`", v.goal.id))
+        .collect();
+    let which = if close.is_empty() {
+        "none of the verdicts lies that close to its limit".to_string()
+    } else {
+        format!(
+            "so the verdicts within that of their limit are not settled by this run: {}",
+            close.join(", ")
+        )
+    };
+    Some(format!(
+        "{head}. The host was not quiet (other processes took the core): the peaks read up to {:.0} % low, {which}.",
+        100.0 * margin
+    ))
 }
 
 /// The ids of the "our benchmarks" table, in order.
@@ -293,7 +350,11 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         fmt_ratio(m / l)
     );
     if let (Some(f), Some((g, frac))) = (r.flops(id), r.rate(id)) {
-        let peak = r.peak.map(|p| p.cores(r.threads(id))).unwrap_or(f64::NAN);
+        let peak = r
+            .peak
+            .as_ref()
+            .map(|p| p.cores(r.threads(id)))
+            .unwrap_or(f64::NAN);
         let cores = if r.threads(id) > 1 {
             format!("the measured {}-thread", r.threads(id))
         } else {
@@ -611,11 +672,14 @@ pub fn render(r: &Results) -> String {
             None => String::new(),
         }
     );
-    if let Some(p) = r.peak {
+    if let Some(p) = &r.peak {
         let _ = writeln!(
             o,
-            "- Peak (measured, 2048 × 2048 matmul): faer {} GFlop/s on one thread, {} GFlop/s on two threads{}. The fractions of peak below use the faster one-thread rate ({} GFlop/s), and for the Monte Carlo the two-thread rate (or the one-thread rate if the two threads measured less: the cores were busy).",
+            "- Peak (measured, 2048 × 2048 matmul): faer {} GFlop/s on one thread{}, {} GFlop/s on two threads{}. The fractions of peak below use the fastest one-thread rate ({} GFlop/s), and for the Monte Carlo the two-thread rate (or the one-thread rate if the two threads measured less: the cores were busy).",
             sig3(p.faer_one),
+            p.faer_one_before
+                .map(|b| format!(" after the benchmarks ({} before them)", sig3(b)))
+                .unwrap_or_default(),
             sig3(p.faer_two),
             p.numpy_one
                 .map(|g| format!(", numpy (its BLAS) {} GFlop/s on one thread", sig3(g)))
@@ -632,6 +696,7 @@ pub fn render(r: &Results) -> String {
     let _ = writeln!(o, "| id | goal | limit | median | verdict |");
     let _ = writeln!(o, "|---|---|---|---|---|");
     let verdicts = r.verdicts();
+    let host = host_state(r.peak.as_ref(), &verdicts);
     for v in &verdicts {
         let median = v
             .median_s
@@ -660,6 +725,9 @@ pub fn render(r: &Results) -> String {
     }
     let met = verdicts.iter().filter(|v| v.met == Some(true)).count();
     let _ = writeln!(o, "\n{met} of {} goals met.\n", GOALS.len());
+    if let Some(line) = host {
+        let _ = writeln!(o, "{line}\n");
+    }
 
     let _ = writeln!(o, "## Our benchmarks\n");
     let _ = writeln!(
@@ -863,6 +931,67 @@ mod tests {
         assert_eq!(fmt_ratio(35.2), "35×");
         assert_eq!(fmt_ratio(1.26), "1.3×");
         assert_eq!(fmt_ratio(0.456), "0.46×");
+    }
+
+    #[test]
+    fn host_state_names_the_verdicts_within_the_peak_margin() {
+        // The sample's medians over their limits: dlqr 19/18 (5.6 % over), sim 39/40
+        // (2.5 % under), lqg_step 24/20, dlqe 14/18 (20-22 % away), the rest further.
+        let mut r = sample();
+        let line = |r: &Results| host_state(r.peak.as_ref(), &r.verdicts());
+        // 31 then 30 GFlop/s: a 3.2 % swing, no record.
+        let quiet = line(&r).unwrap();
+        assert!(quiet.contains("31.0 GFlop/s before") && quiet.contains("30.0 after"));
+        assert!(quiet.contains("no earlier run recorded"), "{quiet}");
+        assert!(
+            quiet.ends_with("All within 5 %: the host was quiet."),
+            "{quiet}"
+        );
+        let mut set = |before: f64, best: Option<f64>| {
+            let p = r.peak.as_mut().unwrap();
+            p.faer_one_before = Some(before);
+            p.recorded_best = best.map(|b| (b, "2026-12-17".to_string()));
+            line(&r).unwrap()
+        };
+        // 33 then 30: a 9.1 % swing, which covers dlqr and sim only.
+        let busy = set(33.0, None);
+        assert!(busy.contains("up to 9 % low"), "{busy}");
+        assert!(
+            busy.ends_with("`dlqr/paper`, `sim/paper_servo_100`."),
+            "{busy}"
+        );
+        // 31 then 30, but 34 recorded earlier: the whole run read 8.8 % low.
+        let slow = set(31.0, Some(34.0));
+        assert!(slow.contains("the best recorded on this machine is 34.0 (2026-12-17)"));
+        assert!(
+            slow.ends_with("`dlqr/paper`, `sim/paper_servo_100`."),
+            "{slow}"
+        );
+        // A record below the run's peaks changes nothing.
+        assert!(set(31.0, Some(29.0)).ends_with("the host was quiet."));
+        // 40 then 30: 25 %, which also covers lqg_step and dlqe.
+        let busier = set(40.0, None);
+        for id in [
+            "lqg_step/paper",
+            "dlqe/paper",
+            "dlqr/paper",
+            "sim/paper_servo_100",
+        ] {
+            assert!(busier.contains(&format!("`{id}`")), "{id}: {busier}");
+        }
+        assert!(!busier.contains("`expm/5x5`") && !busier.contains("`dare/paper`"));
+        // Far from every limit.
+        let mut far = sample();
+        far.ours.clear();
+        far.peak.as_mut().unwrap().faer_one_before = Some(40.0);
+        let none = line(&far).unwrap();
+        assert!(
+            none.ends_with("none of the verdicts lies that close to its limit."),
+            "{none}"
+        );
+        // No measurement before the run: no line.
+        far.peak.as_mut().unwrap().faer_one_before = None;
+        assert_eq!(line(&far), None);
     }
 
     #[test]

@@ -13,10 +13,15 @@ use super::peers::{PeerTiming, Venv};
 use super::profile::Profile;
 
 /// The machine's measured matmul rates (2048 x 2048), GFlop/s.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Peak {
-    /// faer, one thread.
+    /// faer, one thread, after the criterion run.
     pub faer_one: f64,
+    /// faer, one thread, before the criterion run (when measured).
+    pub faer_one_before: Option<f64>,
+    /// The best one-thread peak recorded on this machine by earlier runs, and its date
+    /// (`machine::best_recorded`).
+    pub recorded_best: Option<(f64, String)>,
     /// faer, one product on each of two threads.
     pub faer_two: f64,
     /// numpy (its BLAS) on one thread, when the peers ran.
@@ -26,7 +31,31 @@ pub struct Peak {
 impl Peak {
     /// The one-core peak: the faster of faer and the peers' BLAS.
     pub fn one_core(&self) -> f64 {
-        self.faer_one.max(self.numpy_one.unwrap_or(0.0))
+        self.faer_one
+            .max(self.faer_one_before.unwrap_or(0.0))
+            .max(self.numpy_one.unwrap_or(0.0))
+    }
+
+    /// How far faer's one-thread peak moved between the measurements before and after
+    /// the criterion run: `1 - min / max` (0 with one measurement). Other processes
+    /// taking the core show up as a drop in either.
+    pub fn swing(&self) -> f64 {
+        match self.faer_one_before {
+            Some(b) if b > 0.0 && self.faer_one > 0.0 => {
+                1.0 - b.min(self.faer_one) / b.max(self.faer_one)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// How far this run's best faer one-thread peak falls short of the best recorded on
+    /// the machine: `1 - run / recorded` (0 without a record or when the run is faster).
+    pub fn shortfall(&self) -> f64 {
+        let run = self.faer_one.max(self.faer_one_before.unwrap_or(0.0));
+        match &self.recorded_best {
+            Some((best, _)) if *best > run && run > 0.0 => 1.0 - run / best,
+            _ => 0.0,
+        }
     }
     /// The peak of `threads` cores (1 or 2).
     pub fn cores(&self, threads: usize) -> f64 {
@@ -286,7 +315,7 @@ impl Results {
     pub fn rate(&self, id: &str) -> Option<(f64, f64)> {
         let f = self.flops(id)?;
         let t = self.median(id)?;
-        let peak = self.peak?.cores(self.threads(id));
+        let peak = self.peak.as_ref()?.cores(self.threads(id));
         let gflops = f / t / 1e9;
         Some((gflops, if peak > 0.0 { gflops / peak } else { f64::NAN }))
     }
@@ -433,6 +462,8 @@ pub(crate) mod tests {
             notes: vec!["Octave not installed: skipped".into()],
             peak: Some(Peak {
                 faer_one: 30.0,
+                faer_one_before: Some(31.0),
+                recorded_best: None,
                 faer_two: 58.0,
                 numpy_one: Some(40.0),
             }),

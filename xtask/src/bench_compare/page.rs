@@ -429,6 +429,25 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         sampling_floor(out, r, id, l);
     }
     measured_floor(out, r, id, l);
+    if id == "expm/5x5"
+        && let Some(into) = r.median("expm_into/5x5")
+    {
+        let alone = match r.median("parts/alloc_expm_5x5") {
+            Some(a) if a > m - into => format!(
+                " ({} timed alone: in the call it overlaps the kernel)",
+                fmt_time(a)
+            ),
+            Some(a) => format!(" ({} timed alone)", fmt_time(a)),
+            None => String::new(),
+        };
+        let _ = writeln!(
+            out,
+            "  - Without the returned matrix: `expm_into/5x5` (the same exponential into a preallocated matrix, no allocation) takes {}, {} of the goal; the allocation adds {} to the call{alone}.",
+            fmt_time(into),
+            pct(into / l),
+            fmt_time(m - into),
+        );
+    }
     if let Some((_, why)) = super::profile::NOT_PROFILED.iter().find(|(i, _)| *i == id)
         && !r.profiles.is_empty()
     {
@@ -992,6 +1011,40 @@ mod tests {
         // No measurement before the run: no line.
         far.peak.as_mut().unwrap().faer_one_before = None;
         assert_eq!(line(&far), None);
+    }
+
+    #[test]
+    fn expm_limit_quotes_the_allocation_free_call() {
+        let mut r = sample();
+        let line = |r: &Results| {
+            render(r)
+                .lines()
+                .find(|l| l.contains("Without the returned matrix"))
+                .map(str::to_string)
+        };
+        assert_eq!(line(&r), None, "no expm_into/5x5 median, no line");
+        r.ours.insert(
+            "expm_into/5x5".into(),
+            crate::bench_compare::results::tests::est("expm_into/5x5", 1.2e-6),
+        );
+        let l = line(&r).unwrap();
+        // The sample's expm/5x5 takes 1.5 us against a 0.5 us goal.
+        assert!(l.contains("takes 1.20 µs, 240 % of the goal"), "{l}");
+        assert!(
+            l.ends_with("the allocation adds 300 ns to the call."),
+            "{l}"
+        );
+        r.ours.insert(
+            "parts/alloc_expm_5x5".into(),
+            crate::bench_compare::results::tests::est("parts/alloc_expm_5x5", 4e-7),
+        );
+        let l = line(&r).unwrap();
+        assert!(
+            l.ends_with(
+                "adds 300 ns to the call (400 ns timed alone: in the call it overlaps the kernel)."
+            ),
+            "{l}"
+        );
     }
 
     #[test]

@@ -1689,34 +1689,14 @@ mod tests {
             let fill = |i: usize, j: usize| (i + 10 * j) as f64;
             let mut out = Mat::<f64>::from_fn(n, n, fill);
             let mut a = Mat::<f64>::identity(n, n);
-            a[(0, 0)] = 710.0;
-            let got = expm_into(a.as_ref(), out.as_mut());
-            assert!(
-                matches!(
-                    got,
-                    Err(LinalgError::NonFinite {
-                        name: "expm(a)",
-                        row: 0,
-                        col: 0,
-                        ..
-                    })
-                ),
-                "n = {n}: {got:?}"
-            );
-            a[(0, 0)] = f64::NAN;
-            let got = expm_into(a.as_ref(), out.as_mut());
-            assert!(
-                matches!(
-                    got,
-                    Err(LinalgError::NonFinite {
-                        name: "a",
-                        row: 0,
-                        col: 0,
-                        ..
-                    })
-                ),
-                "n = {n}: {got:?}"
-            );
+            for (entry, name) in [(710.0, "expm(a)"), (f64::NAN, "a")] {
+                a[(0, 0)] = entry;
+                let got = expm_into(a.as_ref(), out.as_mut());
+                assert!(
+                    matches!(got, Err(LinalgError::NonFinite { name: got_name, row: 0, col: 0, .. }) if got_name == name),
+                    "n = {n}, a_00 = {entry}: {got:?}"
+                );
+            }
             assert_eq!(out, Mat::<f64>::from_fn(n, n, fill), "n = {n}");
         }
         assert!(matches!(

@@ -3,37 +3,13 @@
 
 use faer::Mat;
 use lqg_linalg::{expm, expm_into};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
 
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// Test-only: a GlobalAlloc impl is necessarily unsafe; it only delegates to `System`.
-#[allow(unsafe_code)]
-// SAFETY: every method forwards to `System`, which upholds the GlobalAlloc contract; the
-// counter is a thread-local Cell touched with `try_with`, which never allocates.
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwards the caller's layout unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this `layout` (see `alloc`).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use counting_alloc::{CountingAlloc, allocations};
 
 #[global_allocator]
 static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
 
 /// Orders 1 to 8, with norms from 0.01 to 50 (every Padé degree, with and without
 /// squarings): `expm_into` makes no allocation, `expm` exactly one (the returned matrix).

@@ -155,6 +155,16 @@ pub fn combined_filter() -> String {
     format!("^({})$", parts.join("|"))
 }
 
+/// `log` opened for appending (created if missing): where the cargo runs of bench-compare
+/// send their output.
+pub fn append_to(log: &Path) -> Result<std::fs::File, String> {
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(log)
+        .map_err(|e| format!("{}: {e}", log.display()))
+}
+
 /// Builds the bench binaries, then runs them, in two cargo calls with the same package
 /// selection (so the features, and the artifacts, are the same: no second build), with
 /// the given warm-up and measurement times. Output goes to `log`.
@@ -166,13 +176,7 @@ pub fn run(
     log: &Path,
 ) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let logf = || {
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(log)
-            .map_err(|e| format!("{}: {e}", log.display()))
-    };
+    let logf = || append_to(log);
     let bench = |no_run: bool| -> Result<std::process::ExitStatus, String> {
         let mut cmd = Command::new(&cargo);
         cmd.current_dir(root)

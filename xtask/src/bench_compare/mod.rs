@@ -129,13 +129,7 @@ fn build_probe(root: &Path, start: &Instant, log: &Path) -> Result<PathBuf, Stri
         "bench-probe: build (release), peak before the benchmarks",
     );
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let logf = || {
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(log)
-            .map_err(|e| format!("{}: {e}", log.display()))
-    };
+    let logf = || criterion::append_to(log);
     let status = Command::new(&cargo)
         .current_dir(root)
         .args(["build", "--release", "-p", "xtask", "--bin", "bench-probe"])

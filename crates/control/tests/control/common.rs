@@ -5,35 +5,11 @@
 use faer::Mat;
 use lqg_estimation::Observer;
 use serde_json::Value;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-/// Counts allocations made by the current thread.
-pub struct CountingAlloc;
+#[path = "../../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// Test-only: a GlobalAlloc impl is necessarily unsafe; it only delegates to `System`.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwards the caller's layout unchanged to the system allocator, whose
-        // contract is the one GlobalAlloc::alloc promises to our caller.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this `layout` (see `alloc`).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-/// Allocations made by this thread so far.
-pub fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+pub use counting_alloc::{CountingAlloc, allocations};
 
 /// The `paper` case of `crates/linalg/tests/fixtures/paper_design.json`.
 pub fn paper_case() -> Value {

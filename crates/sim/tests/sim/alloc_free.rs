@@ -1,37 +1,14 @@
 //! The simulation loop does not allocate (counting global allocator, this thread).
 
 use lqg_sim::Scenario;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct CountingAlloc;
+#[path = "../../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// Test-only: a GlobalAlloc impl is necessarily unsafe; it only delegates to `System`.
-#[allow(unsafe_code)]
-// SAFETY: every method forwards to `System`, which upholds the GlobalAlloc contract; the
-// counter is a thread-local Cell touched with `try_with`, which never allocates.
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwards the caller's layout unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this `layout` (see `alloc`).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use counting_alloc::{CountingAlloc, allocations};
 
 #[global_allocator]
 static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
 
 /// `run_into` makes no allocation for the filtering and predictive observers, with the
 /// servo, finite-horizon and open-loop laws (10 runs each, after a warm-up run).

@@ -100,9 +100,10 @@ const QUIET_MARGIN: f64 = 0.05;
 /// What the peaks say about the verdicts: the one-thread peak before and after the
 /// criterion run, and the best recorded on this machine by earlier runs (a host busy for
 /// the whole run lowers both alike). With the larger of the swing and the shortfall at
-/// most [`QUIET_MARGIN`], that the host was quiet; above it, which verdicts lie within
-/// that margin of their limit (a median taken on a busy core can be that much slower, so
-/// those verdicts are not settled by the run). `None` without the measurement before.
+/// most [`QUIET_MARGIN`], that the host was quiet (or, without a record, that only a swing
+/// would have shown); above it, which verdicts lie within that margin of their limit (a
+/// median taken on a busy core can be that much slower, so those verdicts are not settled
+/// by the run). `None` without the measurement before.
 fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
     let p = peak?;
     let before = p.faer_one_before?;
@@ -123,8 +124,13 @@ fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
     }
     let margin = p.swing().max(p.shortfall());
     if margin <= QUIET_MARGIN {
+        let verdict = if p.recorded_best.is_some() {
+            "the host was quiet"
+        } else {
+            "but with no record to compare with, a host busy for the whole run would not show here"
+        };
         return Some(format!(
-            "{head}. All within {:.0} %: the host was quiet.",
+            "{head}. All within {:.0} %: {verdict}.",
             100.0 * QUIET_MARGIN
         ));
     }
@@ -963,7 +969,7 @@ mod tests {
         assert!(quiet.contains("31.0 GFlop/s before") && quiet.contains("30.0 after"));
         assert!(quiet.contains("no earlier run recorded"), "{quiet}");
         assert!(
-            quiet.ends_with("All within 5 %: the host was quiet."),
+            quiet.ends_with("a host busy for the whole run would not show here."),
             "{quiet}"
         );
         let mut set = |before: f64, best: Option<f64>| {

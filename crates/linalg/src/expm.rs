@@ -187,11 +187,7 @@ pub fn expm_into(a: MatRef<'_, f64>, mut out: MatMut<'_, f64>) -> Result<ExpmInf
         return info;
     }
     general(a, n, |e| {
-        for j in 0..n {
-            for i in 0..n {
-                out[(i, j)] = e[i + j * n];
-            }
-        }
+        out.copy_from(MatRef::from_column_major_slice(e, n, n))
     })
     .map(|((), info)| info)
 }
@@ -215,15 +211,24 @@ fn general<T>(
         }
     }
     let info = expm_core(out, a_copy, n, work);
-    if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-        return Err(LinalgError::NonFinite {
-            name: "expm(a)",
-            row: k % n,
-            col: k / n,
-            value: out[k],
-        });
-    }
+    check_result(out, n)?;
     Ok((emit(out), info))
+}
+
+/// The error of [`expm`] for a result (`n x n`, column-major) with a non-finite entry,
+/// naming the first in column-major order; both kernels' last check.
+#[inline(always)]
+pub(crate) fn check_result(e: &[f64], n: usize) -> Result<(), LinalgError> {
+    if dense::all_finite(e) {
+        return Ok(());
+    }
+    let k = e.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(LinalgError::NonFinite {
+        name: "expm(a)",
+        row: k % n,
+        col: k / n,
+        value: e[k],
+    })
 }
 
 /// Workspace length of [`expm_core`]: nine `n x n` matrices and two vectors.

@@ -311,8 +311,8 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
     let mut history = machine::read_peak_history(&history_path);
     peak.recorded_best =
         machine::best_recorded(&history, &m).map(|r| (r.one_thread_gflops, r.date.clone()));
-    let run_best = peak.faer_one.max(peak.faer_one_before.unwrap_or(f64::NAN));
-    if run_best.is_finite() {
+    let run_best = peak.faer_best();
+    if run_best.is_finite() && run_best > 0.0 {
         history.push(machine::PeakRecord {
             date: machine::today(),
             cpu: m.cpu.clone(),

@@ -31,9 +31,12 @@ pub struct Peak {
 impl Peak {
     /// The one-core peak: the faster of faer and the peers' BLAS.
     pub fn one_core(&self) -> f64 {
-        self.faer_one
-            .max(self.faer_one_before.unwrap_or(0.0))
-            .max(self.numpy_one.unwrap_or(0.0))
+        self.faer_best().max(self.numpy_one.unwrap_or(0.0))
+    }
+
+    /// faer's one-thread peak of this run: the higher of the two measurements.
+    pub fn faer_best(&self) -> f64 {
+        self.faer_one.max(self.faer_one_before.unwrap_or(0.0))
     }
 
     /// How far faer's one-thread peak moved between the measurements before and after
@@ -51,7 +54,7 @@ impl Peak {
     /// How far this run's best faer one-thread peak falls short of the best recorded on
     /// the machine: `1 - run / recorded` (0 without a record or when the run is faster).
     pub fn shortfall(&self) -> f64 {
-        let run = self.faer_one.max(self.faer_one_before.unwrap_or(0.0));
+        let run = self.faer_best();
         match &self.recorded_best {
             Some((best, _)) if *best > run && run > 0.0 => 1.0 - run / best,
             _ => 0.0,

@@ -10,8 +10,8 @@
 use super::{Sq, lu_factor, lu_solve_rows, mul, norm1_nan_inf, zeros};
 use crate::expm::{
     B3, B5, B7, B9, B13, ExpmInfo, MAX_ABS_POWER, PowerNorms, Shape, THETA, abs_scale_exponent,
-    ell_from, ell_zero_limit, exp_offdiag, keep_in_range, log2_scaled_max, log2_upper, pow2,
-    power_bound, scale_pow2, shape_of, squarings_for,
+    check_result, ell_from, ell_zero_limit, exp_offdiag, keep_in_range, log2_scaled_max,
+    log2_upper, pow2, power_bound, scale_pow2, shape_of, squarings_for,
 };
 use crate::{LinalgError, check, dense};
 use faer::{Mat, MatMut, MatRef};
@@ -29,7 +29,7 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Option<Result<(Mat<f64>, ExpmInfo), Li
         // kernel's floating-point work.
         let mut value = Mat::<f64>::zeros(N, N);
         let (e, info) = expm_dispatch(&m);
-        check_result(&e)?;
+        check_result(e.as_flattened(), N)?;
         for (j, col) in e.iter().enumerate() {
             value.col_as_slice_mut(j).copy_from_slice(col);
         }
@@ -53,7 +53,9 @@ pub(crate) fn expm_into(
         let mut m = zeros::<N>();
         load_finite(a, &mut m)?;
         let (e, info) = expm_dispatch(&m);
-        check_result(&e)?;
+        check_result(e.as_flattened(), N)?;
+        // Column by column: faer's `copy_from` took 420 instructions more a call on
+        // `expm_into/5x5` (callgrind).
         for (j, col) in e.iter().enumerate() {
             match out.as_mut().col_mut(j).try_as_col_major_mut() {
                 Some(dst) => dst.as_slice_mut().copy_from_slice(col),
@@ -92,23 +94,6 @@ fn load_finite<const N: usize>(a: MatRef<'_, f64>, m: &mut Sq<N>) -> Result<(), 
         check::finite("a", a)?;
     }
     Ok(())
-}
-
-/// The error of `crate::expm` for a result with a non-finite entry (the first in
-/// column-major order), if any.
-#[inline(always)]
-fn check_result<const N: usize>(e: &Sq<N>) -> Result<(), LinalgError> {
-    let flat = e.as_flattened();
-    if dense::all_finite(flat) {
-        return Ok(());
-    }
-    let k = flat.iter().position(|v| !v.is_finite()).unwrap_or(0);
-    Err(LinalgError::NonFinite {
-        name: "expm(a)",
-        row: k % N,
-        col: k / N,
-        value: flat[k],
-    })
 }
 
 /// The kernel's raw result for a finite `a` of order 1 to 8, without the checks of

@@ -3,8 +3,8 @@
 
 use crate::{ContinuousStateSpace, DiscreteStateSpace, PlantError, check};
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef};
-use lqg_linalg::expm;
+use faer::{Mat, MatMut, MatRef};
+use lqg_linalg::expm_into;
 
 /// How the input is held between samples (MATLAB `c2d` methods `'zoh'`, `'foh'`,
 /// `'tustin'`).
@@ -92,19 +92,22 @@ pub fn c2d(
     let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
     match method {
         Discretization::ZeroOrderHold => {
-            let aug = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+            let aug = |i: usize, j: usize| match (i < n, j < n) {
                 (true, true) => a[(i, j)] * dt,
                 (true, false) => b[(i, j - n)] * dt,
                 _ => 0.0,
-            });
-            let e = expm(aug.as_ref())?;
-            let ad = e.submatrix(0, 0, n, n).to_owned();
-            let bd = e.submatrix(0, n, n, m).to_owned();
+            };
+            let (ad, bd) = with_exponential(n + m, aug, |e| {
+                (
+                    e.submatrix(0, 0, n, n).to_owned(),
+                    e.submatrix(0, n, n, m).to_owned(),
+                )
+            })?;
             DiscreteStateSpace::new(ad, bd, c.to_owned(), Some(d.to_owned()), dt)
         }
         Discretization::FirstOrderHold => {
             let k = n + 2 * m;
-            let aug = Mat::from_fn(k, k, |i, j| {
+            let aug = |i: usize, j: usize| {
                 if i < n && j < n {
                     a[(i, j)] * dt
                 } else if i < n && j < n + m {
@@ -115,17 +118,52 @@ pub fn c2d(
                 } else {
                     0.0
                 }
-            });
-            let e = expm(aug.as_ref())?;
-            let phi = e.submatrix(0, 0, n, n);
-            let gamma1 = e.submatrix(0, n, n, m);
-            let gamma2 = e.submatrix(0, n + m, n, m);
-            let bd = gamma1 + phi * gamma2 - gamma2;
-            let dd = d + c * gamma2;
-            DiscreteStateSpace::new(phi.to_owned(), bd, c.to_owned(), Some(dd), dt)
+            };
+            let (phi, bd, dd) = with_exponential(k, aug, |e| {
+                let phi = e.submatrix(0, 0, n, n);
+                let gamma1 = e.submatrix(0, n, n, m);
+                let gamma2 = e.submatrix(0, n + m, n, m);
+                (
+                    phi.to_owned(),
+                    gamma1 + phi * gamma2 - gamma2,
+                    d + c * gamma2,
+                )
+            })?;
+            DiscreteStateSpace::new(phi, bd, c.to_owned(), Some(dd), dt)
         }
         Discretization::Tustin => tustin(a, b, c, d, dt),
     }
+}
+
+/// Orders up to which [`with_exponential`] keeps the augmented matrix and its exponential
+/// on the stack (`lqg_linalg::expm_into` allocates nothing up to order 8).
+const STACK_ORDER: usize = 8;
+
+/// `f(e^M)` for the `k x k` matrix `M` with entries `entry(i, j)`. Up to order
+/// [`STACK_ORDER`] both matrices live in arrays on the stack, so that the exponential
+/// costs no allocation (the paper's ZOH: 5 x 5); above it, in two vectors.
+fn with_exponential<T>(
+    k: usize,
+    entry: impl Fn(usize, usize) -> f64,
+    f: impl FnOnce(MatRef<'_, f64>) -> T,
+) -> Result<T, PlantError> {
+    let mut stack = [0.0; 2 * STACK_ORDER * STACK_ORDER];
+    let mut heap = Vec::new();
+    let buf = if k <= STACK_ORDER {
+        &mut stack[..2 * k * k]
+    } else {
+        heap.resize(2 * k * k, 0.0);
+        &mut heap[..]
+    };
+    let (m, e) = buf.split_at_mut(k * k);
+    for (j, col) in m.chunks_exact_mut(k.max(1)).enumerate() {
+        for (i, x) in col.iter_mut().enumerate() {
+            *x = entry(i, j);
+        }
+    }
+    let mut e = MatMut::from_column_major_slice_mut(e, k, k);
+    expm_into(MatRef::from_column_major_slice(m, k, k), e.as_mut())?;
+    Ok(f(e.as_ref()))
 }
 
 /// The Tustin transform, balanced as in MATLAB / Octave (see [`c2d`]).

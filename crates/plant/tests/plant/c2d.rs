@@ -119,3 +119,40 @@ fn zoh_keeps_c_and_d() {
     assert_eq!(z.c(), sys.c());
     assert_eq!(z.d(), d.as_ref());
 }
+
+/// Diagonal A = diag(a_i), any B, C, D: Φ = diag(e^{a_i h}), Γ1 = diag((e^{a_i h} - 1)/a_i) B,
+/// Γ2 = diag((e^{a_i h} - 1 - a_i h)/(a_i^2 h)) B, so ZOH gives A_d = Φ, B_d = Γ1 and FOH
+/// B_d = Γ1 + (Φ - I) Γ2, D_d = D + C Γ2; to 1e-13 (relative, max norm). Orders on both
+/// sides of the stack buffer of `c2d` (augmented orders 5 and 7; 9 and 11).
+#[test]
+fn diagonal_closed_form_on_both_sides_of_the_stack_buffer() {
+    let h = 0.4;
+    for n in [3usize, 7] {
+        let m = 2;
+        let rates: Vec<f64> = (0..n).map(|i| -2.0 + 0.7 * i as f64).collect();
+        let a = faer::Mat::from_fn(n, n, |i, j| if i == j { rates[i] } else { 0.0 });
+        let b = faer::Mat::from_fn(n, m, |i, j| 1.0 + 0.5 * i as f64 - 0.75 * j as f64);
+        let c = faer::Mat::from_fn(1, n, |_, j| 1.0 / (1.0 + j as f64));
+        let d = faer::Mat::from_fn(1, m, |_, j| 0.1 * (j as f64 + 1.0));
+        let sys = ContinuousStateSpace::new(a, b.clone(), c.clone(), Some(d.clone())).unwrap();
+        let phi = |i: usize| (rates[i] * h).exp();
+        let g1 = |i: usize| (rates[i] * h).exp_m1() / rates[i];
+        let g2 = |i: usize| ((rates[i] * h).exp_m1() - rates[i] * h) / (rates[i] * rates[i] * h);
+        let want_a = faer::Mat::from_fn(n, n, |i, j| if i == j { phi(i) } else { 0.0 });
+        let gamma1 = faer::Mat::from_fn(n, m, |i, j| g1(i) * b[(i, j)]);
+        let gamma2 = faer::Mat::from_fn(n, m, |i, j| g2(i) * b[(i, j)]);
+
+        let z = c2d(&sys, h, Discretization::ZeroOrderHold).unwrap();
+        assert_close(&format!("n={n} zoh a"), z.a(), want_a.as_ref(), 1e-13);
+        assert_close(&format!("n={n} zoh b"), z.b(), gamma1.as_ref(), 1e-13);
+
+        let f = c2d(&sys, h, Discretization::FirstOrderHold).unwrap();
+        let want_b = faer::Mat::from_fn(n, m, |i, j| {
+            gamma1[(i, j)] + (phi(i) - 1.0) * gamma2[(i, j)]
+        });
+        let want_d = &d + &c * &gamma2;
+        assert_close(&format!("n={n} foh a"), f.a(), want_a.as_ref(), 1e-13);
+        assert_close(&format!("n={n} foh b"), f.b(), want_b.as_ref(), 1e-13);
+        assert_close(&format!("n={n} foh d"), f.d(), want_d.as_ref(), 1e-13);
+    }
+}

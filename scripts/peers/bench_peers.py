@@ -22,6 +22,7 @@ import traceback
 import numpy as np
 import scipy
 import scipy.linalg as sla
+from scipy.linalg import lapack
 import scipy.signal as ssig
 
 try:
@@ -213,6 +214,7 @@ def paper_peers(run, d):
              lambda: sla.solve_discrete_are(F, G, Q, R),
              check=lambda: dare_residual(F, G, Q, R, sla.solve_discrete_are(F, G, Q, R)))
     run.time("dlqr/paper", "scipy", "solve_discrete_are + gain solve", scipy_dlqr)
+    parts_peers(run, "paper", F, G, Q, R, kernels=False)
     GQG = Gn @ Qn @ Gn.T
 
     def scipy_dlqe():
@@ -329,6 +331,37 @@ def paper_peers(run, d):
             r_["spread_s"] *= f
 
 
+# Orders whose `parts/*` (the kernels summed into the measured floors) get a LAPACK
+# reference; the paper's closed loop always does.
+PARTS_SIZES = [64, 256]
+
+
+def parts_peers(run, suffix, A, B, Q, R, kernels):
+    """LAPACK and OpenBLAS on the matrices of our `parts/*` benches (crates/linalg/benches):
+    the eigenvalues of the closed loop A - B K (K from SciPy's X: the same matrix as ours
+    to rounding) and, with `kernels`, the product A Ac, the LU of W = I + Ac Ac' and the
+    solve W^{-1} A with n right-hand sides. Through SciPy's wrappers, whose own overhead
+    (argument checks, the output arrays) is included."""
+    X = sla.solve_discrete_are(A, B, Q, R)
+    K = np.linalg.solve(R + B.T @ X @ B, B.T @ X @ A)
+    Ac = np.asfortranarray(A - B @ K)
+    run.time("parts/eigenvalues_" + suffix, "scipy",
+             "scipy.linalg.lapack.dgeev without eigenvectors (LAPACK dgebal, dgehrd, dhseqr)",
+             lambda: lapack.dgeev(Ac, compute_vl=0, compute_vr=0))
+    if not kernels:
+        return
+    A = np.asfortranarray(A)
+    C = np.empty_like(A, order="F")
+    run.time("parts/matmul_" + suffix, "numpy", "numpy.matmul into a preallocated array (OpenBLAS dgemm)",
+             lambda: np.matmul(A, Ac, out=C))
+    W = np.asfortranarray(np.eye(A.shape[0]) + Ac @ Ac.T)
+    run.time("parts/lu_" + suffix, "scipy", "scipy.linalg.lapack.dgetrf (LAPACK, OpenBLAS)",
+             lambda: lapack.dgetrf(W))
+    lu, piv, _ = lapack.dgetrf(W)
+    run.time("parts/solve_" + suffix, "scipy", "scipy.linalg.lapack.dgetrs, n right-hand sides",
+             lambda: lapack.dgetrs(lu, piv, A))
+
+
 def random_peers(run, d, sizes):
     for n in sizes:
         P = load(d, "random_n%d" % n)
@@ -347,6 +380,8 @@ def random_peers(run, d, sizes):
         L, M, ff = (m(P["controller"][k]) for k in ("l", "m", "feedforward"))
         y, r = m(P["step"]["y"]), m(P["step"]["r"])
         step_peers(run, "lqg_step/random_n%d" % n, A, B, C, M, L, ff, y, r)
+        if n in PARTS_SIZES:
+            parts_peers(run, "n%d" % n, A, B, Q, R, kernels=True)
 
 
 def numpy_peak():

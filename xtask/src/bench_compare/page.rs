@@ -193,6 +193,14 @@ fn verdict_word(v: &Verdict) -> &'static str {
     }
 }
 
+/// The peer that times the reference implementation of a `parts/*` id (LAPACK through
+/// SciPy, OpenBLAS's product through numpy), if one did.
+fn reference_peer(r: &Results, id: &str) -> Option<&'static str> {
+    ["scipy", "numpy"]
+        .into_iter()
+        .find(|peer| r.peer(id, peer).is_some_and(|p| p.median_s.is_some()))
+}
+
 fn peer_cell(r: &Results, id: &str, peer: &str) -> String {
     let Some(p) = r.peer(id, peer) else {
         return "–".into();
@@ -298,7 +306,13 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let named: Vec<String> = parts
         .iter()
         .zip(&times)
-        .map(|(p, t)| format!("`{p}` {}", fmt_time(*t)))
+        .map(|(p, t)| {
+            let reference = reference_peer(r, p)
+                .and_then(|peer| r.peer(p, peer)?.median_s)
+                .map(|m| format!(" (LAPACK on the same matrix: {})", fmt_time(m)))
+                .unwrap_or_default();
+            format!("`{p}` {}{reference}", fmt_time(*t))
+        })
         .collect();
     let mut text = format!("{what}: {}", named.join(" + "));
     let kernels = || {
@@ -315,6 +329,7 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             [time("matmul")?, time("lu")?, time("solve")?],
         ))
     };
+    let mut alternative = None;
     if let Some((n, steps, refinement, k, [t_mul, t_lu, t_solve])) = kernels() {
         let t = k.products * t_mul + k.lus as f64 * t_lu + k.solves as f64 * t_solve;
         floor += t;
@@ -334,12 +349,40 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             rate(flops::lu_solve(n, n), t_solve),
             fmt_time(t)
         ));
+        // The same kernels by OpenBLAS: where one is faster, the floor with the faster
+        // implementation of each is lower than ours.
+        let reference = |part: &str| {
+            let id = format!("parts/{part}_n{n}");
+            r.peer(&id, reference_peer(r, &id)?)?.median_s
+        };
+        if let (Some(o_mul), Some(o_lu), Some(o_solve)) =
+            (reference("matmul"), reference("lu"), reference("solve"))
+        {
+            let best = k.products * t_mul.min(o_mul)
+                + k.lus as f64 * t_lu.min(o_lu)
+                + k.solves as f64 * t_solve.min(o_solve);
+            let verdict = share_of_goal(
+                floor - t + best,
+                limit,
+                "these parts",
+                "the rest of the call",
+            );
+            alternative = Some(format!(
+                " The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product {}, LU {}, solve {}. With the faster of the two for each kernel they take {}, and the floor is {} ({verdict}).",
+                fmt_time(o_mul),
+                fmt_time(o_lu),
+                fmt_time(o_solve),
+                fmt_time(best),
+                fmt_time(floor - t + best),
+            ));
+        }
     }
     let verdict = share_of_goal(floor, limit, "these parts", "the rest of the call");
     let _ = writeln!(
         out,
-        "  - Measured floor, {text}. Together {}, {verdict}.",
-        fmt_time(floor)
+        "  - Measured floor, {text}. Together {}, {verdict}.{}",
+        fmt_time(floor),
+        alternative.unwrap_or_default()
     );
 }
 
@@ -817,15 +860,20 @@ pub fn render(r: &Results) -> String {
             o,
             "\nWork the goals' calls cannot avoid, timed alone (`parts/*`; summed into the measured floors below):\n"
         );
-        let _ = writeln!(o, "| id | median | spread |");
-        let _ = writeln!(o, "|---|---|---|");
+        let _ = writeln!(
+            o,
+            "The reference column: LAPACK and OpenBLAS on the same matrices (through SciPy's and numpy's wrappers, whose overhead is included; what each ran is listed under the peers), with in parentheses its time over ours.\n"
+        );
+        let _ = writeln!(o, "| id | median | spread | reference |");
+        let _ = writeln!(o, "|---|---|---|---|");
         for k in parts {
             let e = &r.ours[k];
             let _ = writeln!(
                 o,
-                "| `{k}` | {} | ±{:.1} % |",
+                "| `{k}` | {} | ±{:.1} % | {} |",
                 fmt_time(e.median_s),
-                100.0 * e.spread_s / e.median_s
+                100.0 * e.spread_s / e.median_s,
+                reference_peer(r, k).map_or_else(|| "–".into(), |peer| peer_cell(r, k, peer))
             );
         }
     }
@@ -1140,6 +1188,52 @@ mod tests {
         let p = render(&r);
         assert!(
             p.contains("Together 2.50 µs, 125 % of the goal: the goal is below what these parts alone take."),
+            "{p}"
+        );
+    }
+
+    /// LAPACK / OpenBLAS references of the parts: quoted in the parts table and the floor,
+    /// and the floor with the faster implementation of each kernel.
+    #[test]
+    fn measured_floors_quote_the_lapack_references() {
+        let mut r = sample();
+        for (id, t) in [
+            ("parts/eigenvalues_n64", 0.3e-3),
+            ("parts/matmul_n64", 2.0 * 64f64.powi(3) / 40e9),
+            ("parts/lu_n64", 16e-6),
+            ("parts/solve_n64", 25e-6),
+        ] {
+            r.ours
+                .insert(id.into(), crate::bench_compare::results::tests::est(id, t));
+        }
+        let peer = |id: &str, peer: &str, s: f64| crate::bench_compare::peers::PeerTiming {
+            id: id.into(),
+            peer: peer.into(),
+            what: format!("{peer} reference"),
+            median_s: Some(s),
+            spread_s: Some(0.0),
+            skipped: None,
+            check: None,
+        };
+        r.peers.extend([
+            peer("parts/eigenvalues_n64", "scipy", 0.6e-3),
+            peer("parts/matmul_n64", "numpy", 15e-6),
+            peer("parts/lu_n64", "scipy", 30e-6),
+            peer("parts/solve_n64", "scipy", 20e-6),
+        ]);
+        let p = render(&r);
+        assert!(
+            p.contains("`parts/eigenvalues_n64` 300 µs (LAPACK on the same matrix: 600 µs)"),
+            "{p}"
+        );
+        assert!(
+            p.contains("| `parts/lu_n64` | 16.0 µs | ±2.0 % | 30.0 µs ±0 % (1.9×) |"),
+            "{p}"
+        );
+        // Ours for the products (13.1 us) and LUs, OpenBLAS for the 9 solves (20 us):
+        // 393 + 80 + 180 = 653 us, and with the eigenvalues 953 us.
+        assert!(
+            p.contains("698 µs. Together 998 µs, 100 % of the goal, leaving 1.78 µs for the rest of the call. The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product 15.0 µs, LU 30.0 µs, solve 20.0 µs. With the faster of the two for each kernel they take 653 µs, and the floor is 953 µs (95 % of the goal, leaving 46.8 µs for the rest of the call)."),
             "{p}"
         );
     }

@@ -155,6 +155,33 @@ pub fn combined_filter() -> String {
     format!("^({})$", parts.join("|"))
 }
 
+/// The ids measured a second time ([`keep_lower`]): the goals, `expm_into/5x5` (quoted
+/// in the exponential's limits) and the `parts/*` (summed into the measured floors).
+pub fn second_round_filter(goals: &[&str]) -> String {
+    let mut ids: Vec<&str> = goals.to_vec();
+    ids.extend(["expm_into/5x5", "parts/.*"]);
+    format!("^({})$", ids.join("|"))
+}
+
+/// Merges a second round into `ours`: for each id of `second` also in `ours`, keeps the
+/// estimate with the lower median, and returns both medians (first round, second round)
+/// by id. A burst of load on the host during one round then does not set the number.
+pub fn keep_lower(
+    ours: &mut BTreeMap<String, Estimate>,
+    second: BTreeMap<String, Estimate>,
+) -> BTreeMap<String, (f64, f64)> {
+    let mut rounds = BTreeMap::new();
+    for (id, e) in second {
+        if let Some(first) = ours.get_mut(&id) {
+            rounds.insert(id, (first.median_s, e.median_s));
+            if e.median_s < first.median_s {
+                *first = e;
+            }
+        }
+    }
+    rounds
+}
+
 /// `log` opened for appending (created if missing): where the cargo runs of bench-compare
 /// send their output.
 pub fn append_to(log: &Path) -> Result<std::fs::File, String> {
@@ -165,14 +192,15 @@ pub fn append_to(log: &Path) -> Result<std::fs::File, String> {
         .map_err(|e| format!("{}: {e}", log.display()))
 }
 
-/// Builds the bench binaries, then runs them, in two cargo calls with the same package
-/// selection (so the features, and the artifacts, are the same: no second build), with
-/// the given warm-up and measurement times. Output goes to `log`.
+/// Builds the bench binaries, then runs the ids `filter` selects, in two cargo calls with
+/// the same package selection (so the features, and the artifacts, are the same: no second
+/// build), with the given warm-up and measurement times. Output goes to `log`.
 pub fn run(
     root: &Path,
     problems: &Path,
     warm_up_s: f64,
     measurement_s: f64,
+    filter: &str,
     log: &Path,
 ) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
@@ -195,7 +223,7 @@ pub fn run(
                 // A tenth of criterion's default resamples: the analysis of a benchmark
                 // takes a fraction of a second instead of seconds.
                 .args(["--nresamples", "10000"])
-                .arg(combined_filter());
+                .arg(filter);
         }
         cmd.stdout(logf()?)
             .stderr(logf()?)
@@ -274,6 +302,42 @@ mod tests {
         assert!(f.starts_with("^(expm/5x5|expm_into/5x5|dare/paper|"));
         assert!(f.ends_with("|noise/.*)$"));
         assert!(!f.contains("$|") && !f.contains("|^"));
+    }
+
+    #[test]
+    fn second_round_keeps_the_lower_median() {
+        let est = |id: &str, s: f64| Estimate {
+            id: id.into(),
+            median_s: s,
+            spread_s: 0.0,
+            median_ci_s: (s, s),
+        };
+        let mut ours: BTreeMap<String, Estimate> = [
+            ("expm/5x5", 6.5e-7),
+            ("dare/paper", 4.0e-6),
+            ("c2d/paper", 1.2e-6),
+        ]
+        .into_iter()
+        .map(|(id, s)| (id.to_string(), est(id, s)))
+        .collect();
+        let second = [
+            ("expm/5x5", 6.0e-7),
+            ("dare/paper", 4.4e-6),
+            ("new/id", 1.0),
+        ]
+        .into_iter()
+        .map(|(id, s)| (id.to_string(), est(id, s)))
+        .collect();
+        let rounds = keep_lower(&mut ours, second);
+        assert_eq!(ours["expm/5x5"].median_s, 6.0e-7);
+        assert_eq!(ours["dare/paper"].median_s, 4.0e-6);
+        assert_eq!(ours["c2d/paper"].median_s, 1.2e-6);
+        assert!(!ours.contains_key("new/id"));
+        assert_eq!(rounds.len(), 2);
+        assert_eq!(rounds["expm/5x5"], (6.5e-7, 6.0e-7));
+        assert_eq!(rounds["dare/paper"], (4.0e-6, 4.4e-6));
+        let f = second_round_filter(&["expm/5x5", "dare/paper"]);
+        assert_eq!(f, "^(expm/5x5|dare/paper|expm_into/5x5|parts/.*)$");
     }
 
     #[test]

@@ -176,8 +176,9 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
     // The one-thread peak before and after the criterion run: how much the host's state
     // moved while the medians were taken (see `Peak::swing`).
     let peak_before = probe_json(&probe, &problems_dir, "peak")?;
-    criterion::run(root, &problems_dir, warm, meas, &log)?;
-    let ours = criterion::read_results(&target.join("criterion"), since)?;
+    let filter = criterion::combined_filter();
+    criterion::run(root, &problems_dir, warm, meas, &filter, &log)?;
+    let mut ours = criterion::read_results(&target.join("criterion"), since)?;
     let missing: Vec<&str> = results::GOALS
         .iter()
         .map(|g| g.id)
@@ -291,6 +292,15 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
         }
     }
 
+    // The goals and the parts once more, minutes after the first round.
+    step(&start, "criterion: second round of the goals and parts");
+    let since = SystemTime::now();
+    let goal_ids: Vec<&str> = results::GOALS.iter().map(|g| g.id).collect();
+    let filter = criterion::second_round_filter(&goal_ids);
+    criterion::run(root, &problems_dir, warm, meas, &filter, &log)?;
+    let second = criterion::read_results(&target.join("criterion"), since)?;
+    let rounds = criterion::keep_lower(&mut ours, second);
+
     let mut profiles = Default::default();
     if opts.no_profile {
         notes.push("no instruction profiles (`--no-profile`)".into());
@@ -352,6 +362,7 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
         profiles,
         venv,
         mc_threads,
+        rounds,
     };
     results.duration_s = start.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())?;

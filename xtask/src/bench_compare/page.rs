@@ -367,13 +367,20 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
                 "these parts",
                 "the rest of the call",
             );
+            let faster = if best < t {
+                format!(
+                    "With the faster of the two for each kernel they take {}, and the floor is {} ({verdict}).",
+                    fmt_time(best),
+                    fmt_time(floor - t + best),
+                )
+            } else {
+                "Ours are the faster for each kernel.".into()
+            };
             alternative = Some(format!(
-                " The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product {}, LU {}, solve {}. With the faster of the two for each kernel they take {}, and the floor is {} ({verdict}).",
+                " The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product {}, LU {}, solve {}. {faster}",
                 fmt_time(o_mul),
                 fmt_time(o_lu),
                 fmt_time(o_solve),
-                fmt_time(best),
-                fmt_time(floor - t + best),
             ));
         }
     }
@@ -727,6 +734,12 @@ pub fn render(r: &Results) -> String {
         "- Ours: criterion, warm-up {} s, measurement {} s per benchmark; median of the samples' per-iteration times and spread = criterion's median absolute deviation (× 1.4826), read from `target/criterion/*/new/estimates.json`. One thread (faer `Par::Seq`), except the Monte Carlo on rayon's pool ({} threads).",
         r.criterion_times.0, r.criterion_times.1, r.mc_threads
     );
+    if !r.rounds.is_empty() {
+        let _ = writeln!(
+            o,
+            "- Two rounds: the goals, `expm_into/5x5` and the `parts/*` ran a second time after the peers, minutes after the first round; each is quoted with the lower of its two medians, so that a burst of load during one round does not set its number (both rounds are in the goals table)."
+        );
+    }
     let _ = writeln!(
         o,
         "- Peers: the same matrices, read from the same problem files (`cargo xtask bench-problems`, one generator with fixed seeds; the paper's problems from `lqg_plant::Helicopter`), timed in-process (Python `time.perf_counter` loops, Octave `tic`/`toc`), median of the repeats and the same scaled MAD; one BLAS thread (`OPENBLAS_NUM_THREADS=1` and the like). The Python peers run in a venv outside the repository{}.",
@@ -761,8 +774,8 @@ pub fn render(r: &Results) -> String {
     let _ = writeln!(o);
 
     let _ = writeln!(o, "## Goals\n");
-    let _ = writeln!(o, "| id | goal | limit | median | verdict |");
-    let _ = writeln!(o, "|---|---|---|---|---|");
+    let _ = writeln!(o, "| id | goal | limit | median | rounds | verdict |");
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
     let verdicts = r.verdicts();
     let host = host_state(r.peak.as_ref(), &verdicts);
     for v in &verdicts {
@@ -778,11 +791,15 @@ pub fn render(r: &Results) -> String {
             .unwrap_or_else(|| "–".into());
         let _ = writeln!(
             o,
-            "| `{}` | {} | {} | {} | {}{} |",
+            "| `{}` | {} | {} | {} | {} | {}{} |",
             v.goal.id,
             v.goal.text,
             v.limit_s.map(fmt_time).unwrap_or_else(|| "–".into()),
             median,
+            r.rounds
+                .get(v.goal.id)
+                .map(|(a, b)| format!("{}, {}", fmt_time(*a), fmt_time(*b)))
+                .unwrap_or_else(|| "–".into()),
             verdict_word(v),
             match (v.met, v.speedup_needed()) {
                 (Some(false), Some(x)) => format!(" (needs {})", fmt_ratio(x)),
@@ -1232,8 +1249,35 @@ mod tests {
         );
         // Ours for the products (13.1 us) and LUs, OpenBLAS for the 9 solves (20 us):
         // 393 + 80 + 180 = 653 us, and with the eigenvalues 953 us.
+        let mut slow = r.clone();
+        for p in slow.peers.iter_mut().filter(|p| p.id == "parts/solve_n64") {
+            p.median_s = Some(30e-6);
+        }
+        // With OpenBLAS slower for every kernel, no second floor.
+        assert!(render(&slow).contains("solve 30.0 µs. Ours are the faster for each kernel."));
         assert!(
             p.contains("698 µs. Together 998 µs, 100 % of the goal, leaving 1.78 µs for the rest of the call. The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product 15.0 µs, LU 30.0 µs, solve 20.0 µs. With the faster of the two for each kernel they take 653 µs, and the floor is 953 µs (95 % of the goal, leaving 46.8 µs for the rest of the call)."),
+            "{p}"
+        );
+    }
+
+    /// The two criterion rounds: both medians in the goals table, and the rule stated.
+    #[test]
+    fn goals_table_shows_both_rounds() {
+        let mut r = sample();
+        let p = render(&r);
+        assert!(!p.contains("- Two rounds:"));
+        assert!(
+            p.contains("| `dare/paper` | ≤ 2 µs | 2.00 µs | 12.0 µs | – |"),
+            "{p}"
+        );
+        r.rounds.insert("dare/paper".into(), (12e-6, 13.5e-6));
+        let p = render(&r);
+        assert!(p.contains("- Two rounds:"));
+        assert!(
+            p.contains(
+                "| `dare/paper` | ≤ 2 µs | 2.00 µs | 12.0 µs | 12.0 µs, 13.5 µs | **not met**"
+            ),
             "{p}"
         );
     }

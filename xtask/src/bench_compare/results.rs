@@ -114,6 +114,10 @@ pub struct Results {
     pub venv: Option<Venv>,
     /// Threads of the Monte Carlo (rayon's pool: the cores).
     pub mc_threads: usize,
+    /// The ids measured in two criterion rounds: (first median, second median); `ours`
+    /// holds the lower (`criterion::keep_lower`).
+    #[serde(default)]
+    pub rounds: BTreeMap<String, (f64, f64)>,
 }
 
 /// The Monte Carlo's id.
@@ -475,6 +479,7 @@ pub(crate) mod tests {
             profiles,
             venv: None,
             mc_threads: 2,
+            rounds: BTreeMap::new(),
         }
     }
 

@@ -177,11 +177,17 @@ pub fn dlqe(
     // Gains from P.
     let pm = sol.x;
     let pct = &pm * c.transpose(); // n x p
-    let mut s = c * &pct + r;
+    let mut s = c * &pct;
+    s += r;
     lqg_linalg::symmetrize(s.as_mut())?;
-    let sv: Vec<f64> = (0..p * p).map(|k| s[(k % p, k / p)]).collect();
-    let mut l_chol = vec![0.0; p * p];
-    if cholesky(&mut l_chol, &sv, p).is_err() {
+    // One scratch vector: S column-major, its Cholesky factor, and a row of the divisions.
+    let mut scratch = vec![0.0; 2 * p * p + p];
+    let (sv, rest) = scratch.split_at_mut(p * p);
+    let (l_chol, w) = rest.split_at_mut(p * p);
+    for (k, x) in sv.iter_mut().enumerate() {
+        *x = s[(k % p, k / p)];
+    }
+    if cholesky(l_chol, sv, p).is_err() {
         return Err(EstimationError::NotPositiveDefinite {
             name: "c p c' + r",
             min_eigenvalue: lqg_linalg::eigenvalues(s.as_ref()).map_or(f64::NAN, |e| {
@@ -190,15 +196,14 @@ pub fn dlqe(
         });
     }
     // Right division X S^{-1} row by row: S x_i' = X_i' (S symmetric).
-    let right_divide = |x: &Mat<f64>| -> Mat<f64> {
+    let mut right_divide = |x: &Mat<f64>| -> Mat<f64> {
         let mut out = Mat::<f64>::zeros(x.nrows(), p);
-        let mut w = vec![0.0; p];
         for i in 0..x.nrows() {
             for j in 0..p {
                 w[j] = x[(i, j)];
             }
-            forward_solve(&l_chol, &mut w, p);
-            backward_solve_t(&l_chol, &mut w, p);
+            forward_solve(l_chol, w, p);
+            backward_solve_t(l_chol, w, p);
             for j in 0..p {
                 out[(i, j)] = w[j];
             }
@@ -210,7 +215,13 @@ pub fn dlqe(
     if let Some(gn) = &gn {
         predictor_gain += right_divide(gn);
     }
-    let mut z = &pm - &filter_gain * pct.transpose();
+    // Z = P - M (P C')', the difference formed in the product's storage.
+    let mut z = &filter_gain * pct.transpose();
+    for j in 0..nx {
+        for i in 0..nx {
+            z[(i, j)] = pm[(i, j)] - z[(i, j)];
+        }
+    }
     lqg_linalg::symmetrize(z.as_mut())?;
 
     Ok(Dlqe {

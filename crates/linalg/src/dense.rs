@@ -521,6 +521,11 @@ fn factor_core(lu: &mut [f64], piv: &mut [usize], n: usize) -> f64 {
 /// is not positive. Reads only the lower triangle of `a`; writes `L` to `l`.
 pub(crate) fn cholesky(l: &mut [f64], a: &[f64], n: usize) -> Result<(), (usize, f64)> {
     l.copy_from_slice(a);
+    cholesky_in_place(l, n)
+}
+
+/// [`cholesky`] of the matrix in `l`, overwritten by its factor.
+pub(crate) fn cholesky_in_place(l: &mut [f64], n: usize) -> Result<(), (usize, f64)> {
     for j in 0..n {
         let mut d = l[j + j * n];
         for p in 0..j {

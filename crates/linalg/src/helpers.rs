@@ -57,9 +57,22 @@ pub fn is_positive_definite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    let av = dense::to_vec(a);
-    let mut l = vec![0.0; n * n];
-    dense::cholesky(&mut l, &av, n).is_ok()
+    // On the stack up to order 8 (the check runs on every covariance and weight a
+    // design routine takes), in one vector above.
+    let mut stack = [0.0; 64];
+    let mut heap = Vec::new();
+    let l = if n <= 8 {
+        &mut stack[..n * n]
+    } else {
+        heap.resize(n * n, 0.0);
+        &mut heap[..]
+    };
+    for (j, col) in l.chunks_exact_mut(n).enumerate() {
+        for (i, x) in col.iter_mut().enumerate() {
+            *x = a[(i, j)];
+        }
+    }
+    dense::cholesky_in_place(l, n).is_ok()
 }
 
 /// Whether the symmetric matrix `a` is positive semidefinite: its smallest eigenvalue is

@@ -1,8 +1,9 @@
 //! Allocation counts of the fixed-size paths (counting global allocator, this thread):
-//! `expm_into` allocates nothing up to order 8, `expm` only its result.
+//! `expm_into` allocates nothing up to order 8, `expm` only its result;
+//! `is_positive_definite` nothing up to order 8, one vector above.
 
 use faer::Mat;
-use lqg_linalg::{expm, expm_into};
+use lqg_linalg::{expm, expm_into, is_positive_definite};
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 
@@ -32,5 +33,25 @@ fn expm_into_does_not_allocate_up_to_order_8() {
             assert_eq!(value, out, "n = {n}, norm {norm} ({info:?})");
             assert_eq!((into, owned), (0, 1), "n = {n}, norm {norm} ({info:?})");
         }
+    }
+}
+
+/// `is_positive_definite` factors on the stack up to order 8 and in one vector above; the
+/// answers on a definite and an indefinite matrix of each order stay right.
+#[test]
+fn positive_definite_check_allocates_only_above_order_8() {
+    for n in 1..=10 {
+        let definite = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.5 / n as f64 });
+        let mut indefinite = definite.clone();
+        indefinite[(n - 1, n - 1)] = -1.0;
+        is_positive_definite(definite.as_ref());
+        let before = allocations();
+        let answers = (
+            is_positive_definite(definite.as_ref()),
+            is_positive_definite(indefinite.as_ref()),
+        );
+        let count = allocations() - before;
+        assert_eq!(answers, (true, false), "n = {n}");
+        assert_eq!(count, if n <= 8 { 0 } else { 2 }, "n = {n}");
     }
 }

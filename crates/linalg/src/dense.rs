@@ -3,14 +3,30 @@
 //!
 //! Every matrix here is a contiguous column-major slice whose leading dimension is its
 //! number of rows. Small problems run in plain loops, because faer's per-call overhead
-//! dominates on 4x4 matrices (see `docs/performance.md`); from [`FAER_THRESHOLD`] on, the
-//! kernels hand zero-copy views to faer. Nothing here allocates except the large-size
-//! LU path, which owns faer's factorization.
+//! dominates on 4x4 matrices (see `docs/performance.md`); from [`GEMM_FAER_FROM`]
+//! (products) and [`LU_FAER_FROM`] (LU) on, the kernels hand zero-copy views to faer, and
+//! the other order-dependent choices of the crate switch at [`FAER_THRESHOLD`]. Nothing
+//! here allocates except the large-size LU path, which owns faer's factorization.
 
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// From this order on, products and factorizations go to faer.
+/// From this order on, faer's kernels take the rest of the crate's order-dependent work
+/// (the triangular solves, Cholesky checks, symmetric products and residual of the DARE,
+/// the Stein solver, the vectorized build of the eigenvalue iteration). Moving these to
+/// order 10 with the products made the DARE on the formula-defined order-16 system of
+/// `tests/dare_properties.rs` less accurate (relative residual 7.8e-14 against 8.8e-15),
+/// so they stay.
 pub(crate) const FAER_THRESHOLD: usize = 24;
+
+/// From this order (the largest of the three dimensions) on, [`gemm`] calls faer's
+/// product. Measured on the DARE of seeded random systems (m = n/4, spectral radius 1.2;
+/// minimum of 1000 calls, µs): with the loops up to order 23 n = 10: 41.7, 12: 61.5,
+/// 16: 113.9, 20: 200, 23: 347; with faer's product from order 10 (and its LU, below)
+/// 30.5, 41.7, 65.3, 102, 154; order 9 is no faster with faer (46.6 against 39.2).
+const GEMM_FAER_FROM: usize = 10;
+
+/// From this order on, [`Lu`] factors and solves with faer (see [`GEMM_FAER_FROM`]).
+const LU_FAER_FROM: usize = 10;
 
 /// Clears the upper halves of the vector registers (`vzeroupper`) after a faer kernel.
 ///
@@ -64,7 +80,7 @@ pub(crate) fn gemm(
     debug_assert_eq!(c.len(), m * n);
     debug_assert_eq!(a.len(), m * k);
     debug_assert_eq!(b.len(), k * n);
-    if m.max(n).max(k) >= FAER_THRESHOLD {
+    if m.max(n).max(k) >= GEMM_FAER_FROM {
         let (ar, ac) = if op_a == Op::N { (m, k) } else { (k, m) };
         let (br, bc) = if op_b == Op::N { (k, n) } else { (n, k) };
         let av = MatRef::from_column_major_slice(a, ar, ac);
@@ -352,10 +368,10 @@ impl Lu {
     }
 
     /// Factors `a` again, reusing this value's buffers when the size class (below or from
-    /// [`FAER_THRESHOLD`]) is unchanged (no allocation in iterative loops). Returns the
+    /// [`LU_FAER_FROM`]) is unchanged (no allocation in iterative loops). Returns the
     /// pivot ratio as [`Lu::factor`] does.
     pub(crate) fn refactor(&mut self, a: &[f64], n: usize) -> f64 {
-        if n >= FAER_THRESHOLD {
+        if n >= LU_FAER_FROM {
             if !matches!(self, Lu::Large(_)) {
                 *self = Lu::Large(LargeLu {
                     n: usize::MAX,
@@ -769,8 +785,15 @@ mod tests {
 
     #[test]
     fn gemm_matches_naive_for_all_ops_and_both_paths() {
-        // Sizes on both sides of FAER_THRESHOLD; tolerance: k * eps * |a||b| with room.
-        for &(m, n, k) in &[(1, 1, 1), (4, 1, 4), (5, 3, 7), (30, 26, 25)] {
+        // Sizes on both sides of GEMM_FAER_FROM; tolerance: k * eps * |a||b| with room.
+        for &(m, n, k) in &[
+            (1, 1, 1),
+            (4, 1, 4),
+            (5, 3, 7),
+            (9, 9, 9),
+            (10, 3, 4),
+            (30, 26, 25),
+        ] {
             let a = filled(m * k, 0.3);
             let b = filled(k * n, 1.1);
             let want = naive(&a, &b, m, n, k);
@@ -798,7 +821,7 @@ mod tests {
 
     #[test]
     fn lu_solves_both_paths() {
-        for &n in &[1usize, 3, 8, 30] {
+        for &n in &[1usize, 3, 8, 9, 10, 30] {
             let mut a = filled(n * n, 0.7);
             for i in 0..n {
                 a[i + i * n] += n as f64;

@@ -156,10 +156,11 @@ pub fn combined_filter() -> String {
 }
 
 /// The ids measured a second time ([`keep_lower`]): the goals, `expm_into/5x5` (quoted
-/// in the exponential's limits) and the `parts/*` (summed into the measured floors).
+/// in the exponential's limits), the DARE's scaling series and the `parts/*` (summed into
+/// the measured floors).
 pub fn second_round_filter(goals: &[&str]) -> String {
     let mut ids: Vec<&str> = goals.to_vec();
-    ids.extend(["expm_into/5x5", "parts/.*"]);
+    ids.extend(["expm_into/5x5", "dare/random_n[0-9]+", "parts/.*"]);
     format!("^({})$", ids.join("|"))
 }
 
@@ -337,7 +338,10 @@ mod tests {
         assert_eq!(rounds["expm/5x5"], (6.5e-7, 6.0e-7));
         assert_eq!(rounds["dare/paper"], (4.0e-6, 4.4e-6));
         let f = second_round_filter(&["expm/5x5", "dare/paper"]);
-        assert_eq!(f, "^(expm/5x5|dare/paper|expm_into/5x5|parts/.*)$");
+        assert_eq!(
+            f,
+            "^(expm/5x5|dare/paper|expm_into/5x5|dare/random_n[0-9]+|parts/.*)$"
+        );
     }
 
     #[test]

@@ -104,8 +104,28 @@ const QUIET_MARGIN: f64 = 0.05;
 /// would have shown); above it, which verdicts lie within that margin of their limit (a
 /// median taken on a busy core can be that much slower, so those verdicts are not settled
 /// by the run). `None` without the measurement before.
-fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
+fn host_state(
+    peak: Option<&Peak>,
+    verdicts: &[Verdict],
+    rounds: &std::collections::BTreeMap<String, (f64, f64)>,
+) -> Option<String> {
     let p = peak?;
+    // The goal whose two criterion rounds disagree most: a burst of load inside the run,
+    // which the peaks before and after it do not see.
+    let burst = verdicts
+        .iter()
+        .filter_map(|v| {
+            let (a, b) = rounds.get(v.goal.id)?;
+            Some((v.goal.id, a.max(*b) / a.min(*b) - 1.0))
+        })
+        .filter(|(_, gap)| *gap > QUIET_MARGIN)
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(id, gap)| {
+            format!(
+                "the two rounds of `{id}` differ by {:.0} %: other processes took the core during the run (each goal keeps the lower of its two medians)",
+                100.0 * gap
+            )
+        });
     let before = p.faer_one_before?;
     let mut head = format!(
         "Host state: faer's one-thread peak read {} GFlop/s before the benchmarks and {} after them",
@@ -124,6 +144,12 @@ fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
     }
     let margin = p.swing().max(p.shortfall());
     if margin <= QUIET_MARGIN {
+        if let Some(burst) = burst {
+            return Some(format!(
+                "{head}. Both within {:.0} %, but {burst}.",
+                100.0 * QUIET_MARGIN
+            ));
+        }
         let verdict = if p.recorded_best.is_some() {
             "the host was quiet"
         } else {
@@ -150,8 +176,9 @@ fn host_state(peak: Option<&Peak>, verdicts: &[Verdict]) -> Option<String> {
             close.join(", ")
         )
     };
+    let burst = burst.map(|b| format!(" Also, {b}.")).unwrap_or_default();
     Some(format!(
-        "{head}. The host was not quiet (other processes took the core): the peaks read up to {:.0} % low, {which}.",
+        "{head}. The host was not quiet (other processes took the core): the peaks read up to {:.0} % low, {which}.{burst}",
         100.0 * margin
     ))
 }
@@ -777,7 +804,7 @@ pub fn render(r: &Results) -> String {
     let _ = writeln!(o, "| id | goal | limit | median | rounds | verdict |");
     let _ = writeln!(o, "|---|---|---|---|---|---|");
     let verdicts = r.verdicts();
-    let host = host_state(r.peak.as_ref(), &verdicts);
+    let host = host_state(r.peak.as_ref(), &verdicts, &r.rounds);
     for v in &verdicts {
         let median = v
             .median_s
@@ -1028,7 +1055,7 @@ mod tests {
         // The sample's medians over their limits: dlqr 19/18 (5.6 % over), sim 39/40
         // (2.5 % under), lqg_step 24/20, dlqe 14/18 (20-22 % away), the rest further.
         let mut r = sample();
-        let line = |r: &Results| host_state(r.peak.as_ref(), &r.verdicts());
+        let line = |r: &Results| host_state(r.peak.as_ref(), &r.verdicts(), &r.rounds);
         // 31 then 30 GFlop/s: a 3.2 % swing, no record.
         let quiet = line(&r).unwrap();
         assert!(quiet.contains("31.0 GFlop/s before") && quiet.contains("30.0 after"));
@@ -1059,6 +1086,7 @@ mod tests {
         );
         // A record below the run's peaks changes nothing.
         assert!(set(31.0, Some(29.0)).ends_with("the host was quiet."));
+
         // 40 then 30: 25 %, which also covers lqg_step and dlqe.
         let busier = set(40.0, None);
         for id in [
@@ -1070,6 +1098,15 @@ mod tests {
             assert!(busier.contains(&format!("`{id}`")), "{id}: {busier}");
         }
         assert!(!busier.contains("`expm/5x5`") && !busier.contains("`dare/paper`"));
+        // Peaks that agree, but two rounds 80 % apart: not quiet.
+        let mut q = sample();
+        q.rounds.insert("dlqe/paper".into(), (9e-6, 5e-6));
+        q.rounds.insert("dare/paper".into(), (12e-6, 12.1e-6));
+        let burst = line(&q).unwrap();
+        assert!(
+            burst.ends_with("Both within 5 %, but the two rounds of `dlqe/paper` differ by 80 %: other processes took the core during the run (each goal keeps the lower of its two medians)."),
+            "{burst}"
+        );
         // Far from every limit.
         let mut far = sample();
         far.ours.clear();

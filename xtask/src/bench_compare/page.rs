@@ -1205,21 +1205,30 @@ mod tests {
         assert!(p.contains("| 64 | 2.62 ms |") && p.contains("| 7 + 0 |"));
     }
 
-    #[test]
-    fn measured_floors_sum_the_parts() {
+    /// The sample with the order-64 parts (eigenvalues 300 us, products at 40 GFlop/s,
+    /// LU 16 us, solve 25 us) and `extra`.
+    fn sample_with_parts(extra: &[(&str, f64)]) -> Results {
         let mut r = sample();
-        for (id, t) in [
-            ("parts/eigenvalues_paper", 1.2e-6),
-            ("parts/alloc_dare_paper", 0.3e-6),
+        let n64 = [
             ("parts/eigenvalues_n64", 0.3e-3),
             // 2 * 64^3 flops in 13.1072 us: 40 GFlop/s.
             ("parts/matmul_n64", 2.0 * 64f64.powi(3) / 40e9),
             ("parts/lu_n64", 16e-6),
             ("parts/solve_n64", 25e-6),
-        ] {
+        ];
+        for &(id, t) in n64.iter().chain(extra) {
             r.ours
                 .insert(id.into(), crate::bench_compare::results::tests::est(id, t));
         }
+        r
+    }
+
+    #[test]
+    fn measured_floors_sum_the_parts() {
+        let mut r = sample_with_parts(&[
+            ("parts/eigenvalues_paper", 1.2e-6),
+            ("parts/alloc_dare_paper", 0.3e-6),
+        ]);
         let p = render(&r);
         // dare/paper: 1.2 + 0.3 us against 2 us.
         assert!(
@@ -1250,16 +1259,7 @@ mod tests {
     /// and the floor with the faster implementation of each kernel.
     #[test]
     fn measured_floors_quote_the_lapack_references() {
-        let mut r = sample();
-        for (id, t) in [
-            ("parts/eigenvalues_n64", 0.3e-3),
-            ("parts/matmul_n64", 2.0 * 64f64.powi(3) / 40e9),
-            ("parts/lu_n64", 16e-6),
-            ("parts/solve_n64", 25e-6),
-        ] {
-            r.ours
-                .insert(id.into(), crate::bench_compare::results::tests::est(id, t));
-        }
+        let mut r = sample_with_parts(&[]);
         let peer = |id: &str, peer: &str, s: f64| crate::bench_compare::peers::PeerTiming {
             id: id.into(),
             peer: peer.into(),

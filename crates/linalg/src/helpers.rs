@@ -57,11 +57,12 @@ pub fn is_positive_definite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    // On the stack up to order 8 (the check runs on every covariance and weight a
-    // design routine takes), in one vector above.
-    let mut stack = [0.0; 64];
+    // On the stack up to the fixed-size order (the check runs on every covariance and
+    // weight a design routine takes), in one vector above.
+    const SMALL: usize = crate::small::MAX_ORDER;
+    let mut stack = [0.0; SMALL * SMALL];
     let mut heap = Vec::new();
-    let l = if n <= 8 {
+    let l = if n <= SMALL {
         &mut stack[..n * n]
     } else {
         heap.resize(n * n, 0.0);

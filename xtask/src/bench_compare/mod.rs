@@ -292,8 +292,11 @@ fn run(root: &Path, opts: &Options) -> Result<(), String> {
         }
     }
 
-    // The goals and the parts once more, minutes after the first round.
-    step(&start, "criterion: second round of the goals and parts");
+    // The ids of `criterion::second_round_filter` once more, minutes after the first round.
+    step(
+        &start,
+        "criterion: second round of the goals, the DARE series and the parts",
+    );
     let since = SystemTime::now();
     let goal_ids: Vec<&str> = results::GOALS.iter().map(|g| g.id).collect();
     let filter = criterion::second_round_filter(&goal_ids);

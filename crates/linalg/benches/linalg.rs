@@ -6,7 +6,7 @@
 //!
 //! The `parts/*` ids time, alone, pieces of work that the goals' calls cannot avoid: the
 //! allocation of the returned matrices, the closed-loop eigenvalues a DARE solution must
-//! report, and at the orders of the large DAREs faer's matrix product, LU and LU solve
+//! report, `dare/paper` without its Newton step (a strict subset of its work), and at the orders of the large DAREs faer's matrix product, LU and LU solve
 //! with n right-hand sides (the kernels of the doubling, the residual and the Smith
 //! steps). `cargo xtask bench-compare` sums them into the measured floor of each goal it
 //! finds out of reach.
@@ -130,6 +130,40 @@ fn bench_parts(c: &mut Criterion) {
     );
     group.bench_function("eigenvalues_paper", |bch| {
         bch.iter(|| eigenvalues(black_box(ac.as_ref())).unwrap())
+    });
+    // `dare/paper` without its Newton step: the same call with no refinement, a strict
+    // subset of its work (the same transformation and doubling steps, one residual
+    // evaluation, the closed-loop eigenvalues and the returned matrices).
+    let (f, g, q, r) = (
+        problem_file::mat(p, "discrete/f"),
+        problem_file::mat(p, "discrete/g"),
+        problem_file::mat(p, "lqr/q"),
+        problem_file::mat(p, "lqr/r"),
+    );
+    let without_newton = DareParams {
+        max_refinement_steps: 0,
+        ..DareParams::default()
+    };
+    let solve = |params: &DareParams| {
+        dare(f.as_ref(), g.as_ref(), q.as_ref(), r.as_ref(), None, params).unwrap()
+    };
+    let (full, part) = (solve(&DareParams::default()), solve(&without_newton));
+    assert!(
+        full.info.iterations == part.info.iterations && part.info.residual_evaluations == 1,
+        "parts/dare_paper_without_newton must run dare/paper's doubling steps"
+    );
+    group.bench_function("dare_paper_without_newton", |bch| {
+        bch.iter(|| {
+            dare(
+                black_box(f.as_ref()),
+                g.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &without_newton,
+            )
+            .unwrap()
+        })
     });
     for n in [64, 256] {
         let v = &problem_file::load(&format!("random_n{n}"));

@@ -28,6 +28,12 @@ pub fn lu_solve(n: usize, nrhs: usize) -> f64 {
     2.0 * (n * n * nrhs) as f64
 }
 
+/// The eigenvalues of a real `n x n` matrix: Hessenberg reduction and Francis QR, about
+/// $10 n^3$.
+pub fn eigenvalues(n: usize) -> f64 {
+    10.0 * cube(n)
+}
+
 /// Matrix products of the Padé approximant of degree `m` (Higham 2005, Table 2.2:
 /// $\pi_m$); `None` for a degree the algorithm does not use.
 pub fn pade_products(degree: usize) -> Option<usize> {
@@ -119,6 +125,15 @@ pub struct Kernels {
     pub solves: usize,
 }
 
+impl Kernels {
+    /// Their flops at order `n`, as [`gemm`], [`lu`] and [`lu_solve`] count them.
+    pub fn flops(&self, n: usize) -> f64 {
+        self.products * gemm(n, n, n)
+            + self.lus as f64 * lu(n)
+            + self.solves as f64 * lu_solve(n, n)
+    }
+}
+
 /// The order-`n` kernels a DARE call certainly runs, given its `steps` doubling steps,
 /// the first `woodbury` of them in Woodbury form, and its `refinement` (a lower bound, for
 /// the measured floors):
@@ -164,9 +179,10 @@ pub struct Refinement {
 }
 
 /// One residual evaluation of the DARE of order `n` with `m` inputs: the gain and the
-/// residual matrix ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$, $T K$).
+/// residual matrix ($XA$, $A^T X A$, $XB$, $B^T X B$, $A^T X B$, $T K$); the symmetric
+/// $A^T X A$ and $T K$ count a half, the triangle they need.
 pub fn dare_residual(n: usize, m: usize) -> f64 {
-    2.0 * gemm(n, n, n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + gemm(n, n, m)
+    gemm(n, n, n) + cube(n) + 3.0 * gemm(n, m, n) + gemm(m, m, n) + (n * n * m) as f64
 }
 
 /// One Smith doubling step of the refinement's Stein solve $\Delta = A_c^T \Delta A_c + R$
@@ -177,13 +193,13 @@ pub fn smith_step(n: usize) -> f64 {
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the
+/// B^T$, symmetric: half a product), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the
 /// Newton refinement's Smith steps ([`smith_step`]) and residual evaluations
 /// ([`dare_residual`]: the doubling's result, each candidate), and the closed-loop
 /// eigenvalues.
 pub fn dare(n: usize, m: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
-    let transform = cube(m) / 3.0 + (n * m * m) as f64 + gemm(n, n, m);
-    let eig = 10.0 * cube(n);
+    let transform = cube(m) / 3.0 + (n * m * m) as f64 + (n * n * m) as f64;
+    let eig = eigenvalues(n);
     transform
         + doubling(n, m, steps, woodbury)
         + refinement.smith_steps as f64 * smith_step(n)
@@ -277,19 +293,20 @@ mod tests {
         // One more step: the old last step updates G, the new one does not.
         assert!((dare(64, 16, 8, 2, none) - base - doubling_step(64, false)).abs() < 1e-6);
         // A Newton step of 4 Smith steps and one candidate: 4 * 5 n^3 + a residual
-        // (4 n^3 + 8 n^2 m + 2 n m^2 = 6.125 n^3 at m = n / 4).
+        // (3 n^3 + 7 n^2 m + 2 n m^2 = 4.875 n^3 at m = n / 4).
         let newton = Refinement {
             smith_steps: 4,
             residual_evaluations: 2,
         };
         let extra = (dare(64, 16, 7, 2, newton) - base) / 64f64.powi(3);
-        assert!((extra - 26.125).abs() < 1e-12, "{extra}");
+        assert!((extra - 24.875).abs() < 1e-12, "{extra}");
         assert_eq!(smith_step(10), 5000.0);
-        assert_eq!(dare_residual(2, 1), 32.0 + 24.0 + 4.0 + 8.0);
-        // Dominated by the n^3 terms: 7 steps (86.7) + residual (6.1) + eigenvalues (10)
-        // + transformation (0.6) ~ 103.4 n^3.
+        // XA 16, the triangle of A'XA 8, XB, A'XB and B'XB 24 + 4, half of TK 4.
+        assert_eq!(dare_residual(2, 1), 16.0 + 8.0 + 24.0 + 4.0 + 4.0);
+        // Dominated by the n^3 terms: 7 steps (86.7) + residual (4.9) + eigenvalues (10)
+        // + transformation (0.3) ~ 101.9 n^3.
         let lead = base / 64f64.powi(3);
-        assert!(lead > 103.0 && lead < 104.0, "{lead}");
+        assert!(lead > 101.5 && lead < 102.5, "{lead}");
         assert!(dlqe(4, 2, 8, 0, newton) > dare(4, 2, 8, 0, newton));
     }
 
@@ -335,7 +352,13 @@ mod tests {
             let n3 = cube(n);
             let counted =
                 k.products * 2.0 * n3 + k.lus as f64 * 2.0 / 3.0 * n3 + k.solves as f64 * 2.0 * n3;
-            assert!(counted < dare(n, m, steps, woodbury, r), "n={n}");
+            assert_eq!(k.flops(n), counted);
+            // With the eigenvalues, still within the model: the measured floors add the
+            // difference at the peak rate.
+            assert!(
+                counted + eigenvalues(n) < dare(n, m, steps, woodbury, r),
+                "n={n}"
+            );
         }
     }
 

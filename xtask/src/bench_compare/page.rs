@@ -293,6 +293,76 @@ fn sampling_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     );
 }
 
+/// The parts timed inside a goal's floor part, quoted under the floor: for `dare/paper`,
+/// the closed-loop eigenvalues and the allocation of X and K that
+/// `parts/dare_paper_without_newton` includes.
+fn within_the_floor(out: &mut String, r: &Results, id: &str) {
+    if id != "dare/paper" {
+        return;
+    }
+    let (Some(eig), Some(alloc)) = (
+        r.median("parts/eigenvalues_paper"),
+        r.median("parts/alloc_dare_paper"),
+    ) else {
+        return;
+    };
+    let reference = reference_peer(r, "parts/eigenvalues_paper")
+        .and_then(|peer| r.peer("parts/eigenvalues_paper", peer)?.median_s)
+        .map(|m| format!(" (LAPACK on the same matrix: {})", fmt_time(m)))
+        .unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "  - Within that part, timed alone: the closed-loop eigenvalues (the public `eigenvalues` on the solution's A − BK: its input checks, the fixed-size Francis QR the solver runs, and the returned vector), `parts/eigenvalues_paper` {}{reference}, and the allocation of the returned X and K, `parts/alloc_dare_paper` {}; the doubling steps, the residual evaluation and the checks take the rest.",
+        fmt_time(eig),
+        fmt_time(alloc),
+    );
+}
+
+/// The arithmetic of goal `id`'s call that its floor's `parts` (and the order-`n`
+/// `kernels`, when counted) do not cover: the call's flop model (`flops.rs`, a count of
+/// what the algorithm needs at the least) less the model's flops of the eigenvalue parts
+/// and of the kernels, as `(flops, rate, seconds at that rate)`, at the fastest one-thread
+/// rate measured in the run (GFlop/s): the matmul peak, or a `parts/matmul_n*` product
+/// if one ran faster. No kernel of the call runs faster, so this is a lower bound on the
+/// time that work takes. `None` without a flop model, a peak, or any work left.
+fn rest_at_peak(
+    r: &Results,
+    id: &str,
+    parts: &[&str],
+    kernels: Option<(usize, flops::Kernels)>,
+) -> Option<(f64, f64, f64)> {
+    let total = r.flops(id)?;
+    let peak = r
+        .ours
+        .keys()
+        .filter_map(|k| {
+            let n = k.strip_prefix("parts/matmul_n")?.parse().ok()?;
+            Some(flops::gemm(n, n, n) / r.median(k)? / 1e9)
+        })
+        .fold(r.peak.as_ref()?.one_core(), f64::max);
+    let mut covered = kernels.map_or(0.0, |(n, k)| k.flops(n));
+    for part in parts {
+        if part.starts_with("parts/eigenvalues_") {
+            covered += flops::eigenvalues(r.info_usize(id, "n")?);
+        } else if part.ends_with("_without_newton") {
+            // The same call with the doubling's result evaluated once.
+            let once = flops::Refinement {
+                smith_steps: 0,
+                residual_evaluations: 1,
+            };
+            covered += flops::dare(
+                r.info_usize(id, "n")?,
+                r.info_usize(id, "m")?,
+                r.info_usize(id, "iterations")?,
+                r.info_usize(id, "low_rank_steps")?,
+                once,
+            );
+        }
+    }
+    let rest = total - covered;
+    (rest > 0.0 && peak > 0.0).then(|| (rest, peak, rest / (peak * 1e9)))
+}
+
 /// The `parts/*` ids summed into each goal's measured floor: (goal, parts, what they are).
 const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
     (
@@ -302,8 +372,8 @@ const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
     ),
     (
         "dare/paper",
-        &["parts/eigenvalues_paper", "parts/alloc_dare_paper"],
-        "the closed-loop eigenvalues the solution reports (the public `eigenvalues` on the solution's A − BK: its input checks, the fixed-size Francis QR the solver runs, and the returned vector) and the allocation of the returned X and K",
+        &["parts/dare_paper_without_newton"],
+        "the call without its Newton step (the same call with `DareParams::max_refinement_steps` = 0, a strict subset of its work: the same transformation and doubling steps, one residual evaluation, the closed-loop eigenvalues and the returned X and K)",
     ),
     (
         "dare/random_n64",
@@ -320,7 +390,8 @@ const FLOOR_PARTS: &[(&str, &[&str], &str)] = &[
 /// The measured floor of a goal's call: the `parts/*` it cannot avoid, timed alone, plus
 /// for the large DAREs the order-`n` kernels it certainly runs (`flops::certain_kernels`:
 /// products, LU factorizations, LU solves), each at its time alone at that order
-/// (`parts/matmul_n{n}`, `parts/lu_n{n}`, `parts/solve_n{n}`).
+/// (`parts/matmul_n{n}`, `parts/lu_n{n}`, `parts/solve_n{n}`), plus the call's other
+/// arithmetic at the measured one-thread peak ([`rest_at_peak`]).
 fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     let Some((_, parts, what)) = FLOOR_PARTS.iter().find(|(g, _, _)| *g == id) else {
         return;
@@ -356,10 +427,12 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             [time("matmul")?, time("lu")?, time("solve")?],
         ))
     };
+    let kernels = kernels();
+    let rest = rest_at_peak(r, id, parts, kernels.as_ref().map(|k| (k.0, k.3)));
     let mut alternative = None;
-    if let Some((n, steps, refinement, k, [t_mul, t_lu, t_solve])) = kernels() {
+    if let Some((n, steps, refinement, k, [t_mul, t_lu, t_solve])) = kernels {
         let t = k.products * t_mul + k.lus as f64 * t_lu + k.solves as f64 * t_solve;
-        floor += t;
+        floor += t + rest.map_or(0.0, |(_, _, t)| t);
         let rate = |flops: f64, t: f64| sig3(flops / t / 1e9);
         text.push_str(&format!(
             "; and the order-{n} kernels the call certainly runs (`flops::certain_kernels`: the updates of H and A in each of the {steps} doubling steps, W = I + GH, its LU and the solve for A in each general one, G's update in each general one but the last, and the products of the {} residual evaluation(s) and {} Smith step(s)), each timed alone: {} products (`parts/matmul_n{n}`, {} each, {} GFlop/s; a symmetric one counts a half), {} LU factorization(s) (`parts/lu_n{n}`, {}, {} GFlop/s) and {} solve(s) with {n} right-hand sides (`parts/solve_n{n}`, {}, {} GFlop/s): {}",
@@ -411,6 +484,26 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             ));
         }
     }
+    if let Some((flops, peak, t)) = rest {
+        if kernels.is_none() {
+            floor += t;
+        }
+        text.push_str(&format!(
+            "; and the rest of the call's arithmetic in the flop model (`flops.rs`: {} flops that the parts above do not cover, such as {}) at the fastest one-thread rate measured here, {} GFlop/s (no kernel of the call runs faster): {}",
+            fmt_count(flops),
+            if id.starts_with("expm") {
+                "the Padé approximant's products and its solve"
+            } else if parts.iter().any(|p| p.ends_with("_without_newton")) {
+                "the Newton step's Smith steps and its residual evaluation"
+            } else if kernels.is_some() {
+                "the products with the factors of G in the Woodbury steps and with the m columns of B, and the transformation"
+            } else {
+                "the doubling steps, the Newton step and the residual evaluations"
+            },
+            sig3(peak),
+            fmt_time(t)
+        ));
+    }
     let verdict = share_of_goal(floor, limit, "these parts", "the rest of the call");
     let _ = writeln!(
         out,
@@ -418,6 +511,7 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         fmt_time(floor),
         alternative.unwrap_or_default()
     );
+    within_the_floor(out, r, id);
 }
 
 fn limits(out: &mut String, r: &Results, v: &Verdict) {
@@ -1226,31 +1320,53 @@ mod tests {
     #[test]
     fn measured_floors_sum_the_parts() {
         let mut r = sample_with_parts(&[
+            ("parts/dare_paper_without_newton", 1.9e-6),
             ("parts/eigenvalues_paper", 1.2e-6),
             ("parts/alloc_dare_paper", 0.3e-6),
         ]);
         let p = render(&r);
-        // dare/paper: 1.2 + 0.3 us against 2 us.
+        // dare/paper: the call without Newton, 1.9 us, and the Newton step's arithmetic
+        // at the peak (40 GFlop/s, the sample's numpy and its order-64 product): the
+        // model with 5 Smith steps and 2 residuals (320 and 312 flops each at n = 4)
+        // less the model with one residual, 1912 flops in 47.8 ns.
         assert!(
-            p.contains("`parts/eigenvalues_paper` 1.20 µs + `parts/alloc_dare_paper` 300 ns. Together 1.50 µs, 75 % of the goal, leaving 500 ns for the rest of the call."),
+            p.contains("`parts/dare_paper_without_newton` 1.90 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1912 flops that the parts above do not cover, such as the Newton step's Smith steps and its residual evaluation) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 47.8 ns. Together 1.95 µs, 97 % of the goal, leaving 52.2 ns for the rest of the call."),
+            "{p}"
+        );
+        assert!(
+            p.contains("`parts/eigenvalues_paper` 1.20 µs, and the allocation of the returned X and K, `parts/alloc_dare_paper` 300 ns; the doubling steps"),
             "{p}"
         );
         // n = 64, 7 steps (2 Woodbury), one evaluation: 7 * 2.5 + 5 + 4 * 1.5 + 1.5 = 30
         // products of 13.1 us (393 us), 5 LUs of 16 us (80 us) and 9 solves of 25 us
-        // (225 us): 698 us, plus 300 us of eigenvalues.
-        assert!(p.contains("each timed alone: 30 products (`parts/matmul_n64`, 13.1 µs each, 40.0 GFlop/s; a symmetric one counts a half), 5 LU factorization(s) (`parts/lu_n64`, 16.0 µs, 10.9 GFlop/s) and 9 solve(s) with 64 right-hand sides (`parts/solve_n64`, 25.0 µs, 21.0 GFlop/s): 698 µs. Together 998 µs"), "{p}");
+        // (225 us): 698 us, plus 300 us of eigenvalues, plus the model's other flops at
+        // 40 GFlop/s: 26.71 M (86.69 n^3 of doubling, 4.875 n^3 of residual, 10 n^3 of
+        // eigenvalues and 83.3 k of transformation) less the eigenvalues (2.62 M) and the
+        // kernels (21.32 M), 2.77 M in 69.2 us.
+        assert!(p.contains("each timed alone: 30 products (`parts/matmul_n64`, 13.1 µs each, 40.0 GFlop/s; a symmetric one counts a half), 5 LU factorization(s) (`parts/lu_n64`, 16.0 µs, 10.9 GFlop/s) and 9 solve(s) with 64 right-hand sides (`parts/solve_n64`, 25.0 µs, 21.0 GFlop/s): 698 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 2.77 M flops that the parts above do not cover, such as the products with the factors of G in the Woodbury steps and with the m columns of B, and the transformation) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 69.2 µs. Together 1.07 ms, 107 % of the goal: the goal is below what these parts alone take."), "{p}");
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));
-        // Parts above the goal: 2.2 + 0.3 us against 2 us.
-        let id = "parts/eigenvalues_paper";
+        // Parts above the goal: 2.2 us + 47.8 ns against 2 us.
+        let id = "parts/dare_paper_without_newton";
         r.ours.insert(
             id.into(),
             crate::bench_compare::results::tests::est(id, 2.2e-6),
         );
         let p = render(&r);
         assert!(
-            p.contains("Together 2.50 µs, 125 % of the goal: the goal is below what these parts alone take."),
+            p.contains("Together 2.25 µs, 112 % of the goal: the goal is below what these parts alone take."),
+            "{p}"
+        );
+        // The exponential: the allocation alone and its 1333 model flops at the peak.
+        let id = "parts/alloc_expm_5x5";
+        r.ours.insert(
+            id.into(),
+            crate::bench_compare::results::tests::est(id, 0.4e-6),
+        );
+        let p = render(&r);
+        assert!(
+            p.contains("`parts/alloc_expm_5x5` 400 ns; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1333 flops that the parts above do not cover, such as the Padé approximant's products and its solve) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 33.3 ns. Together 433 ns, 87 % of the goal, leaving 66.7 ns for the rest of the call."),
             "{p}"
         );
     }
@@ -1285,7 +1401,8 @@ mod tests {
             "{p}"
         );
         // Ours for the products (13.1 us) and LUs, OpenBLAS for the 9 solves (20 us):
-        // 393 + 80 + 180 = 653 us, and with the eigenvalues 953 us.
+        // 393 + 80 + 180 = 653 us, and with the eigenvalues and the rest at the peak
+        // (69.2 us) 1.02 ms.
         let mut slow = r.clone();
         for p in slow.peers.iter_mut().filter(|p| p.id == "parts/solve_n64") {
             p.median_s = Some(30e-6);
@@ -1293,7 +1410,7 @@ mod tests {
         // With OpenBLAS slower for every kernel, no second floor.
         assert!(render(&slow).contains("solve 30.0 µs. Ours are the faster for each kernel."));
         assert!(
-            p.contains("698 µs. Together 998 µs, 100 % of the goal, leaving 1.78 µs for the rest of the call. The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product 15.0 µs, LU 30.0 µs, solve 20.0 µs. With the faster of the two for each kernel they take 653 µs, and the floor is 953 µs (95 % of the goal, leaving 46.8 µs for the rest of the call)."),
+            p.contains("69.2 µs. Together 1.07 ms, 107 % of the goal: the goal is below what these parts alone take. The same kernels by OpenBLAS on the same matrices (through numpy's and SciPy's wrappers, their overhead included): product 15.0 µs, LU 30.0 µs, solve 20.0 µs. With the faster of the two for each kernel they take 653 µs, and the floor is 1.02 ms (102 % of the goal: the goal is below what these parts alone take)."),
             "{p}"
         );
     }

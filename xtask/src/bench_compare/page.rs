@@ -505,9 +505,18 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         ));
     }
     let verdict = share_of_goal(floor, limit, "these parts", "the rest of the call");
+    // The parts are a subset of the call's work: a floor above the call's own median
+    // means they were timed in a slower moment (load), and the floor is not to be read.
+    let noisy = match r.median(id) {
+        Some(call) if floor > call => format!(
+            " **This floor is above the call's own median ({}): its parts were timed while other processes slowed them (see the host state); rerun before reading it.**",
+            fmt_time(call)
+        ),
+        _ => String::new(),
+    };
     let _ = writeln!(
         out,
-        "  - Measured floor, {text}. Together {}, {verdict}.{}",
+        "  - Measured floor, {text}. Together {}, {verdict}.{}{noisy}",
         fmt_time(floor),
         alternative.unwrap_or_default()
     );
@@ -1357,6 +1366,24 @@ mod tests {
         assert!(
             p.contains("Together 2.25 µs, 112 % of the goal: the goal is below what these parts alone take."),
             "{p}"
+        );
+        assert!(
+            !p.contains("This floor is above the call's own median"),
+            "{p}"
+        );
+        // A floor above the call itself (the sample's dare/paper takes 12 us): flagged.
+        r.ours.insert(
+            id.into(),
+            crate::bench_compare::results::tests::est(id, 13e-6),
+        );
+        let p = render(&r);
+        assert!(
+            p.contains("Together 13.0 µs, 652 % of the goal: the goal is below what these parts alone take. **This floor is above the call's own median (12.0 µs): its parts were timed while other processes slowed them (see the host state); rerun before reading it.**"),
+            "{p}"
+        );
+        r.ours.insert(
+            id.into(),
+            crate::bench_compare::results::tests::est(id, 2.2e-6),
         );
         // The exponential: the allocation alone and its 1333 model flops at the peak.
         let id = "parts/alloc_expm_5x5";

@@ -23,7 +23,7 @@ use faer::linalg::triangular_solve::{
     solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Accum, Mat, MatRef, Par};
-use lqg_linalg::{DareParams, dare, eigenvalues, expm, expm_into};
+use lqg_linalg::{DareParams, DareSolution, dare, eigenvalues, expm, expm_into};
 use std::hint::black_box;
 
 fn bench_expm(c: &mut Criterion) {
@@ -42,28 +42,30 @@ fn bench_expm(c: &mut Criterion) {
     });
 }
 
-fn bench_dare(c: &mut Criterion) {
+/// The paper's LQR DARE: F, G (ZOH at h = 0.4 s), Q and R.
+fn paper_lqr() -> [Mat<f64>; 4] {
     let p = &problem_file::load("paper");
-    let (f, g, q, r) = (
-        problem_file::mat(p, "discrete/f"),
-        problem_file::mat(p, "discrete/g"),
-        problem_file::mat(p, "lqr/q"),
-        problem_file::mat(p, "lqr/r"),
-    );
+    ["discrete/f", "discrete/g", "lqr/q", "lqr/r"].map(|k| problem_file::mat(p, k))
+}
+
+/// `dare` on the paper's LQR problem (`f` through `black_box`).
+fn paper_dare(d: &[Mat<f64>; 4], params: &DareParams) -> DareSolution {
+    let [f, g, q, r] = d;
+    dare(
+        black_box(f.as_ref()),
+        g.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        params,
+    )
+    .unwrap()
+}
+
+fn bench_dare(c: &mut Criterion) {
+    let d = paper_lqr();
     let params = DareParams::default();
-    c.bench_function("dare/paper", |bch| {
-        bch.iter(|| {
-            dare(
-                black_box(f.as_ref()),
-                g.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &params,
-            )
-            .unwrap()
-        })
-    });
+    c.bench_function("dare/paper", |bch| bch.iter(|| paper_dare(&d, &params)));
     let mut group = c.benchmark_group("dare");
     for n in problem_file::SIZES {
         let v = &problem_file::load(&format!("random_n{n}"));
@@ -121,49 +123,26 @@ fn bench_parts(c: &mut Criterion) {
             black_box((Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(1, n)))
         })
     });
-    let p = &problem_file::load("paper");
-    let ac = closed_loop(
-        problem_file::mat(p, "discrete/f").as_ref(),
-        problem_file::mat(p, "discrete/g").as_ref(),
-        problem_file::mat(p, "lqr/q").as_ref(),
-        problem_file::mat(p, "lqr/r").as_ref(),
-    );
+    let d = paper_lqr();
+    let ac = closed_loop(d[0].as_ref(), d[1].as_ref(), d[2].as_ref(), d[3].as_ref());
     group.bench_function("eigenvalues_paper", |bch| {
         bch.iter(|| eigenvalues(black_box(ac.as_ref())).unwrap())
     });
     // `dare/paper` without its Newton step: the same call with no refinement, a strict
     // subset of its work (the same transformation and doubling steps, one residual
     // evaluation, the closed-loop eigenvalues and the returned matrices).
-    let (f, g, q, r) = (
-        problem_file::mat(p, "discrete/f"),
-        problem_file::mat(p, "discrete/g"),
-        problem_file::mat(p, "lqr/q"),
-        problem_file::mat(p, "lqr/r"),
-    );
     let without_newton = DareParams {
         max_refinement_steps: 0,
         ..DareParams::default()
     };
-    let solve = |params: &DareParams| {
-        dare(f.as_ref(), g.as_ref(), q.as_ref(), r.as_ref(), None, params).unwrap()
-    };
-    let (full, part) = (solve(&DareParams::default()), solve(&without_newton));
+    let full = paper_dare(&d, &DareParams::default());
+    let part = paper_dare(&d, &without_newton);
     assert!(
         full.info.iterations == part.info.iterations && part.info.residual_evaluations == 1,
         "parts/dare_paper_without_newton must run dare/paper's doubling steps"
     );
     group.bench_function("dare_paper_without_newton", |bch| {
-        bch.iter(|| {
-            dare(
-                black_box(f.as_ref()),
-                g.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &without_newton,
-            )
-            .unwrap()
-        })
+        bch.iter(|| paper_dare(&d, &without_newton))
     });
     for n in [64, 256] {
         let v = &problem_file::load(&format!("random_n{n}"));

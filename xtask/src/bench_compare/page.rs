@@ -1356,13 +1356,14 @@ mod tests {
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));
+        // Sets part `id` to `t` seconds and renders.
+        let mut with = |id: &str, t: f64| {
+            let est = crate::bench_compare::results::tests::est(id, t);
+            r.ours.insert(id.into(), est);
+            render(&r)
+        };
         // Parts above the goal: 2.2 us + 47.8 ns against 2 us.
-        let id = "parts/dare_paper_without_newton";
-        r.ours.insert(
-            id.into(),
-            crate::bench_compare::results::tests::est(id, 2.2e-6),
-        );
-        let p = render(&r);
+        let p = with("parts/dare_paper_without_newton", 2.2e-6);
         assert!(
             p.contains("Together 2.25 µs, 112 % of the goal: the goal is below what these parts alone take."),
             "{p}"
@@ -1372,26 +1373,13 @@ mod tests {
             "{p}"
         );
         // A floor above the call itself (the sample's dare/paper takes 12 us): flagged.
-        r.ours.insert(
-            id.into(),
-            crate::bench_compare::results::tests::est(id, 13e-6),
-        );
-        let p = render(&r);
+        let p = with("parts/dare_paper_without_newton", 13e-6);
         assert!(
             p.contains("Together 13.0 µs, 652 % of the goal: the goal is below what these parts alone take. **This floor is above the call's own median (12.0 µs): its parts were timed while other processes slowed them (see the host state); rerun before reading it.**"),
             "{p}"
         );
-        r.ours.insert(
-            id.into(),
-            crate::bench_compare::results::tests::est(id, 2.2e-6),
-        );
         // The exponential: the allocation alone and its 1333 model flops at the peak.
-        let id = "parts/alloc_expm_5x5";
-        r.ours.insert(
-            id.into(),
-            crate::bench_compare::results::tests::est(id, 0.4e-6),
-        );
-        let p = render(&r);
+        let p = with("parts/alloc_expm_5x5", 0.4e-6);
         assert!(
             p.contains("`parts/alloc_expm_5x5` 400 ns; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1333 flops that the parts above do not cover, such as the Padé approximant's products and its solve) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 33.3 ns. Together 433 ns, 87 % of the goal, leaving 66.7 ns for the rest of the call."),
             "{p}"

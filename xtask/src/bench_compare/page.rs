@@ -323,8 +323,10 @@ fn within_the_floor(out: &mut String, r: &Results, id: &str) {
 /// what the algorithm needs at the least) less the model's flops of the eigenvalue parts
 /// and of the kernels, as `(flops, rate, seconds at that rate)`, at the fastest one-thread
 /// rate measured in the run (GFlop/s): the matmul peak, or a `parts/matmul_n*` product
-/// if one ran faster. No kernel of the call runs faster, so this is a lower bound on the
-/// time that work takes. `None` without a flop model, a peak, or any work left.
+/// if one ran faster. The call's kernels are smaller (4 x 4 arrays, products with `m` or
+/// `r` columns, triangular solves) and do not reach the large products' rate (the parts
+/// and goals tables show theirs), so this is a lower bound on the time that work takes.
+/// `None` without a flop model, a peak, or any work left.
 fn rest_at_peak(
     r: &Results,
     id: &str,
@@ -489,7 +491,7 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
             floor += t;
         }
         text.push_str(&format!(
-            "; and the rest of the call's arithmetic in the flop model (`flops.rs`: {} flops that the parts above do not cover, such as {}) at the fastest one-thread rate measured here, {} GFlop/s (no kernel of the call runs faster): {}",
+            "; and the rest of the call's arithmetic in the flop model (`flops.rs`: {} flops that the parts above do not cover, such as {}) at the fastest one-thread rate measured here, {} GFlop/s (that of the large matrix products, above what the call's smaller kernels reach): {}",
             fmt_count(flops),
             if id.starts_with("expm") {
                 "the Padé approximant's products and its solve"
@@ -1339,7 +1341,7 @@ mod tests {
         // model with 5 Smith steps and 2 residuals (320 and 312 flops each at n = 4)
         // less the model with one residual, 1912 flops in 47.8 ns.
         assert!(
-            p.contains("`parts/dare_paper_without_newton` 1.90 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1912 flops that the parts above do not cover, such as the Newton step's Smith steps and its residual evaluation) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 47.8 ns. Together 1.95 µs, 97 % of the goal, leaving 52.2 ns for the rest of the call."),
+            p.contains("`parts/dare_paper_without_newton` 1.90 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1912 flops that the parts above do not cover, such as the Newton step's Smith steps and its residual evaluation) at the fastest one-thread rate measured here, 40.0 GFlop/s (that of the large matrix products, above what the call's smaller kernels reach): 47.8 ns. Together 1.95 µs, 97 % of the goal, leaving 52.2 ns for the rest of the call."),
             "{p}"
         );
         assert!(
@@ -1352,7 +1354,7 @@ mod tests {
         // 40 GFlop/s: 26.71 M (86.69 n^3 of doubling, 4.875 n^3 of residual, 10 n^3 of
         // eigenvalues and 83.3 k of transformation) less the eigenvalues (2.62 M) and the
         // kernels (21.32 M), 2.77 M in 69.2 us.
-        assert!(p.contains("each timed alone: 30 products (`parts/matmul_n64`, 13.1 µs each, 40.0 GFlop/s; a symmetric one counts a half), 5 LU factorization(s) (`parts/lu_n64`, 16.0 µs, 10.9 GFlop/s) and 9 solve(s) with 64 right-hand sides (`parts/solve_n64`, 25.0 µs, 21.0 GFlop/s): 698 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 2.77 M flops that the parts above do not cover, such as the products with the factors of G in the Woodbury steps and with the m columns of B, and the transformation) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 69.2 µs. Together 1.07 ms, 107 % of the goal: the goal is below what these parts alone take."), "{p}");
+        assert!(p.contains("each timed alone: 30 products (`parts/matmul_n64`, 13.1 µs each, 40.0 GFlop/s; a symmetric one counts a half), 5 LU factorization(s) (`parts/lu_n64`, 16.0 µs, 10.9 GFlop/s) and 9 solve(s) with 64 right-hand sides (`parts/solve_n64`, 25.0 µs, 21.0 GFlop/s): 698 µs; and the rest of the call's arithmetic in the flop model (`flops.rs`: 2.77 M flops that the parts above do not cover, such as the products with the factors of G in the Woodbury steps and with the m columns of B, and the transformation) at the fastest one-thread rate measured here, 40.0 GFlop/s (that of the large matrix products, above what the call's smaller kernels reach): 69.2 µs. Together 1.07 ms, 107 % of the goal: the goal is below what these parts alone take."), "{p}");
         assert!(p.contains("| `parts/matmul_n64` | 13.1 µs |"), "{p}");
         // expm/5x5 has no part timed in the sample: no floor line.
         assert!(!p.contains("returned 5 × 5 faer `Mat`"));
@@ -1381,7 +1383,7 @@ mod tests {
         // The exponential: the allocation alone and its 1333 model flops at the peak.
         let p = with("parts/alloc_expm_5x5", 0.4e-6);
         assert!(
-            p.contains("`parts/alloc_expm_5x5` 400 ns; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1333 flops that the parts above do not cover, such as the Padé approximant's products and its solve) at the fastest one-thread rate measured here, 40.0 GFlop/s (no kernel of the call runs faster): 33.3 ns. Together 433 ns, 87 % of the goal, leaving 66.7 ns for the rest of the call."),
+            p.contains("`parts/alloc_expm_5x5` 400 ns; and the rest of the call's arithmetic in the flop model (`flops.rs`: 1333 flops that the parts above do not cover, such as the Padé approximant's products and its solve) at the fastest one-thread rate measured here, 40.0 GFlop/s (that of the large matrix products, above what the call's smaller kernels reach): 33.3 ns. Together 433 ns, 87 % of the goal, leaving 66.7 ns for the rest of the call."),
             "{p}"
         );
     }

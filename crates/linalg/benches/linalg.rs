@@ -6,9 +6,9 @@
 //!
 //! The `parts/*` ids time, alone, pieces of work that the goals' calls cannot avoid: the
 //! allocation of the returned matrices, the closed-loop eigenvalues a DARE solution must
-//! report, `dare/paper` without its Newton step (a strict subset of its work), and at the orders of the large DAREs faer's matrix product, LU and LU solve
-//! with n right-hand sides (the kernels of the doubling, the residual and the Smith
-//! steps). `cargo xtask bench-compare` sums them into the measured floor of each goal it
+//! report, `dare/paper` without its Newton step (a strict subset of its work), and at
+//! the orders of the large DAREs faer's matrix product, LU and LU solve with n
+//! right-hand sides (the kernels of the doubling, the residual and the Smith steps). `cargo xtask bench-compare` sums them into the measured floor of each goal it
 //! finds out of reach.
 
 #[path = "../../../xtask/src/bench_compare/problem_file.rs"]

@@ -193,10 +193,10 @@ pub fn smith_step(n: usize) -> f64 {
 }
 
 /// The DARE of order `n` with `m` inputs: the weights' transformation ($G = B R^{-1}
-/// B^T$, symmetric: half a product), `steps` doubling steps, `woodbury` of them in Woodbury form ([`doubling`]), the
-/// Newton refinement's Smith steps ([`smith_step`]) and residual evaluations
-/// ([`dare_residual`]: the doubling's result, each candidate), and the closed-loop
-/// eigenvalues.
+/// B^T$, symmetric: half a product), `steps` doubling steps, `woodbury` of them in
+/// Woodbury form ([`doubling`]), the Newton refinement's Smith steps ([`smith_step`]) and
+/// residual evaluations ([`dare_residual`]: the doubling's result, each candidate), and
+/// the closed-loop eigenvalues.
 pub fn dare(n: usize, m: usize, steps: usize, woodbury: usize, refinement: Refinement) -> f64 {
     let transform = cube(m) / 3.0 + (n * m * m) as f64 + (n * n * m) as f64;
     let eig = eigenvalues(n);

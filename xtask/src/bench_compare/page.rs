@@ -431,10 +431,11 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     };
     let kernels = kernels();
     let rest = rest_at_peak(r, id, parts, kernels.as_ref().map(|k| (k.0, k.3)));
+    floor += rest.map_or(0.0, |(_, _, t)| t);
     let mut alternative = None;
     if let Some((n, steps, refinement, k, [t_mul, t_lu, t_solve])) = kernels {
         let t = k.products * t_mul + k.lus as f64 * t_lu + k.solves as f64 * t_solve;
-        floor += t + rest.map_or(0.0, |(_, _, t)| t);
+        floor += t;
         let rate = |flops: f64, t: f64| sig3(flops / t / 1e9);
         text.push_str(&format!(
             "; and the order-{n} kernels the call certainly runs (`flops::certain_kernels`: the updates of H and A in each of the {steps} doubling steps, W = I + GH, its LU and the solve for A in each general one, G's update in each general one but the last, and the products of the {} residual evaluation(s) and {} Smith step(s)), each timed alone: {} products (`parts/matmul_n{n}`, {} each, {} GFlop/s; a symmetric one counts a half), {} LU factorization(s) (`parts/lu_n{n}`, {}, {} GFlop/s) and {} solve(s) with {n} right-hand sides (`parts/solve_n{n}`, {}, {} GFlop/s): {}",
@@ -487,9 +488,6 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
         }
     }
     if let Some((flops, peak, t)) = rest {
-        if kernels.is_none() {
-            floor += t;
-        }
         text.push_str(&format!(
             "; and the rest of the call's arithmetic in the flop model (`flops.rs`: {} flops that the parts above do not cover, such as {}) at the fastest one-thread rate measured here, {} GFlop/s (that of the large matrix products, above what the call's smaller kernels reach): {}",
             fmt_count(flops),

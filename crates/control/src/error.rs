@@ -1,7 +1,7 @@
 //! The error type of every routine in this crate.
 
 use faer::c64;
-use lqg_linalg::LinalgError;
+use lqg_linalg::{LinalgError, Obstruction};
 
 /// Why a design function or constructor of this crate refused its input.
 ///
@@ -102,14 +102,13 @@ pub enum ControlError {
 /// [`ControlError::NotStabilizable`], everything else stays [`ControlError::Linalg`].
 pub(crate) fn from_dare(e: LinalgError) -> ControlError {
     match e {
-        LinalgError::NoStabilizingSolution { eigenvalue, reason }
-            if reason.contains("not stabilizable") =>
-        {
-            ControlError::NotStabilizable {
-                eigenvalue,
-                reason: "is not reachable through b",
-            }
-        }
+        LinalgError::NoStabilizingSolution {
+            eigenvalue,
+            reason: Obstruction::Unreachable,
+        } => ControlError::NotStabilizable {
+            eigenvalue,
+            reason: "is not reachable through b",
+        },
         other => ControlError::Linalg(other),
     }
 }

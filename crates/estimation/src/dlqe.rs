@@ -5,7 +5,7 @@
 use crate::dense::{backward_solve_t, cholesky, forward_solve};
 use crate::{EstimationError, check};
 use faer::{Mat, MatRef, c64};
-use lqg_linalg::{DareParams, LinalgError, dare};
+use lqg_linalg::{DareParams, LinalgError, Obstruction, dare};
 
 /// The steady-state Kalman filter returned by [`dlqe`].
 ///
@@ -256,16 +256,14 @@ fn symmetrize_keeps(a: MatRef<'_, f64>) -> bool {
 
 fn translate(e: LinalgError) -> EstimationError {
     match e {
-        LinalgError::NoStabilizingSolution { eigenvalue, reason }
-            if reason.contains("not reachable") =>
-        {
-            EstimationError::NotDetectable { eigenvalue }
-        }
-        LinalgError::NoStabilizingSolution { eigenvalue, reason }
-            if reason.contains("not seen by the cost") =>
-        {
-            EstimationError::UnexcitedUnitCircleMode { eigenvalue }
-        }
+        LinalgError::NoStabilizingSolution {
+            eigenvalue,
+            reason: Obstruction::Unreachable,
+        } => EstimationError::NotDetectable { eigenvalue },
+        LinalgError::NoStabilizingSolution {
+            eigenvalue,
+            reason: Obstruction::UnobservedOnUnitCircle,
+        } => EstimationError::UnexcitedUnitCircleMode { eigenvalue },
         other => EstimationError::Linalg(other),
     }
 }

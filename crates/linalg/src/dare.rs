@@ -3,7 +3,7 @@
 
 use crate::dense::{self, FAER_THRESHOLD, Lu, Op};
 use crate::stein::{SmithWork, gemm_symmetric, smith_in_place, smith_symmetric_in_place};
-use crate::{LinalgError, check, eig};
+use crate::{LinalgError, Obstruction, check, eig};
 use faer::{Mat, MatRef, c64};
 
 /// Knobs of [`dare`]. Problem data (weights) are arguments, never defaults.
@@ -1281,7 +1281,7 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
         if min_singular_value(ctrb) <= tol {
             return LinalgError::NoStabilizingSolution {
                 eigenvalue: lambda,
-                reason: "is not reachable through b: (a, b) is not stabilizable",
+                reason: Obstruction::Unreachable,
             };
         }
         if (modulus - 1.0).abs() <= 1e-8 {
@@ -1296,14 +1296,14 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
             if min_singular_value(obsv) <= tol {
                 return LinalgError::NoStabilizingSolution {
                     eigenvalue: lambda,
-                    reason: "lies on the unit circle and is not seen by the cost q",
+                    reason: Obstruction::UnobservedOnUnitCircle,
                 };
             }
         }
     }
     LinalgError::NoStabilizingSolution {
         eigenvalue: closed_loop_top,
-        reason: "stays on or outside the unit circle in the computed closed loop",
+        reason: Obstruction::ClosedLoop,
     }
 }
 
@@ -1479,9 +1479,15 @@ mod tests {
             mat![[1.0]],
         );
         match e {
-            Err(LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
+            Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
                 assert!((eigenvalue.re - 1.0).abs() < 1e-12 && eigenvalue.im == 0.0);
-                assert!(reason.contains("not seen by the cost q"), "{reason}");
+                assert_eq!(reason, Obstruction::UnobservedOnUnitCircle);
+                let msg = err.to_string();
+                assert!(msg.starts_with("no stabilizing solution: the mode at eigenvalue 1"));
+                assert!(
+                    msg.ends_with("lies on the unit circle and is not seen by the cost q"),
+                    "{msg}"
+                );
             }
             other => panic!("expected NoStabilizingSolution, got {other:?}"),
         }
@@ -1496,9 +1502,14 @@ mod tests {
             mat![[1.0]],
         );
         match e {
-            Err(LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
+            Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
                 assert!((eigenvalue.re - 1.2).abs() < 1e-12);
-                assert!(reason.contains("not stabilizable"), "{reason}");
+                assert_eq!(reason, Obstruction::Unreachable);
+                let msg = err.to_string();
+                assert!(
+                    msg.ends_with("is not reachable through b: (a, b) is not stabilizable"),
+                    "{msg}"
+                );
             }
             other => panic!("expected NoStabilizingSolution, got {other:?}"),
         }

@@ -89,9 +89,8 @@ pub enum LinalgError {
         /// The eigenvalue (of `a`, or of the closed loop when no mode of `a` is to blame)
         /// on or outside the unit circle that cannot be moved inside it.
         eigenvalue: c64,
-        /// Why, in words: not reachable through `b`, or not seen by the cost `q` on the
-        /// unit circle.
-        reason: &'static str,
+        /// Why the mode cannot be moved inside the unit circle (displayed as words).
+        reason: Obstruction,
     },
     /// An iterative method stopped before meeting its tolerance.
     #[error(
@@ -113,4 +112,32 @@ pub enum LinalgError {
         /// Smallest over largest LU pivot modulus.
         pivot_ratio: f64,
     },
+}
+
+/// Why a mode keeps a Riccati equation from having a stabilizing solution: the `reason` of
+/// [`LinalgError::NoStabilizingSolution`], found by the PBH tests of [`crate::dare`]'s
+/// diagnosis. Its `Display` is the phrase that error message ends with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Obstruction {
+    /// The mode, on or outside the unit circle, is not reachable through `b`: `(a, b)` is
+    /// not stabilizable, and no feedback moves it.
+    Unreachable,
+    /// The mode lies on the unit circle and is not seen by the cost `q`: the symplectic
+    /// pencil has an eigenvalue on the unit circle, and the closed loop keeps it there.
+    UnobservedOnUnitCircle,
+    /// Neither test blames a mode of `a`: the eigenvalue is the computed closed loop's, on
+    /// or outside the unit circle (the problem is at the edge of stabilizability, beyond
+    /// what the tests resolve in floating point).
+    ClosedLoop,
+}
+
+impl std::fmt::Display for Obstruction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Unreachable => "is not reachable through b: (a, b) is not stabilizable",
+            Self::UnobservedOnUnitCircle => "lies on the unit circle and is not seen by the cost q",
+            Self::ClosedLoop => "stays on or outside the unit circle in the computed closed loop",
+        })
+    }
 }

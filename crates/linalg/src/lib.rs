@@ -47,7 +47,7 @@ pub use dare::{
 };
 pub use dense::end_faer_simd;
 pub use eig::eigenvalues;
-pub use error::LinalgError;
+pub use error::{LinalgError, Obstruction};
 pub use expm::{ExpmInfo, ExpmOutput, expm, expm_into, expm_with_info};
 pub use helpers::{is_positive_definite, is_positive_semidefinite, spectral_radius, symmetrize};
 pub use stein::{SteinSolution, stein};

@@ -5,7 +5,7 @@ use faer::{Mat, c64, mat};
 use lqg_control::{
     ControlError, Lqg, ServoMap, dlqr, finite_horizon_lqr, finite_horizon_tracking, servo_target,
 };
-use lqg_linalg::LinalgError;
+use lqg_linalg::{LinalgError, Obstruction};
 
 fn check(err: ControlError, expected: ControlError, message: &str) {
     assert_eq!(err, expected);
@@ -293,15 +293,17 @@ fn linalg() {
     .unwrap_err();
     match &err {
         ControlError::Linalg(LinalgError::NoStabilizingSolution { reason, .. }) => {
-            assert_eq!(
-                *reason,
-                "lies on the unit circle and is not seen by the cost q"
-            );
+            assert_eq!(*reason, Obstruction::UnobservedOnUnitCircle);
         }
         other => panic!("{other:?}"),
     }
     assert!(
         err.to_string().starts_with("no stabilizing solution"),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .ends_with("lies on the unit circle and is not seen by the cost q"),
         "{err}"
     );
 }

@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the numerical core: `expm/5x5` (and `expm_into/5x5`, the same
-//! exponential into a preallocated matrix), `dare/paper` and
+//! exponential into a preallocated matrix), `dare/paper` (and `dare_into/paper`, the same
+//! solve into an earlier solution's storage) and
 //! `dare/random_n{4,8,16,32,64,128,256,400}`, on the problem files of
 //! `cargo xtask bench-problems` (`target/bench-problems/`), the same matrices the peers
 //! of `cargo xtask bench-compare` time. Goals and measured medians: `docs/performance.md`.
@@ -23,7 +24,7 @@ use faer::linalg::triangular_solve::{
     solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Accum, Mat, MatRef, Par};
-use lqg_linalg::{DareParams, DareSolution, dare, eigenvalues, expm, expm_into};
+use lqg_linalg::{DareParams, DareSolution, dare, dare_into, eigenvalues, expm, expm_into};
 use std::hint::black_box;
 
 fn bench_expm(c: &mut Criterion) {
@@ -66,6 +67,23 @@ fn bench_dare(c: &mut Criterion) {
     let d = paper_lqr();
     let params = DareParams::default();
     c.bench_function("dare/paper", |bch| bch.iter(|| paper_dare(&d, &params)));
+    // The same solve into an earlier solution's storage: no allocation.
+    let mut out = paper_dare(&d, &params);
+    c.bench_function("dare_into/paper", |bch| {
+        bch.iter(|| {
+            let [f, g, q, r] = &d;
+            dare_into(
+                black_box(f.as_ref()),
+                g.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
+                &mut out,
+            )
+            .unwrap()
+        })
+    });
     let mut group = c.benchmark_group("dare");
     for n in problem_file::SIZES {
         let v = &problem_file::load(&format!("random_n{n}"));

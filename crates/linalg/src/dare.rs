@@ -202,6 +202,65 @@ pub fn dare(
     if let Some(solution) = crate::small::dare::dare(a, b, q, r, s, params) {
         return Ok(solution);
     }
+    general(a, b, q, r, s, params)
+}
+
+/// [`dare`] into the storage of an earlier solution: the same verified result (the same
+/// bits), written into `out`, whose matrices and eigenvalue vector are reused when their
+/// shapes fit (`x` `n x n`, `k` `m x n`) and replaced otherwise.
+///
+/// For repeated solves in a loop (parameter sweeps, gain scheduling, a real-time loop that
+/// must not allocate): up to order 8, with `out` of the right shapes, the call makes no
+/// heap allocation at all; [`dare`] allocates its three results. Above order 8, or when
+/// the fixed-size path declines the problem (see [`dare`]'s errors), the general solver
+/// runs and allocates as [`dare`] does, then moves its result into `out`.
+///
+/// # Errors
+/// Those of [`dare`]. On error `out` keeps its storage, but its eigenvalue vector may have
+/// been overwritten: read `out` only after an `Ok`.
+///
+/// ```
+/// use faer::mat;
+/// use lqg_linalg::{dare, dare_into, DareParams};
+///
+/// // A gain schedule over the weight on the input.
+/// let (a, b, q) = (mat![[1.0, 1.0], [0.0, 1.0]], mat![[0.5], [1.0]], mat![[1.0, 0.0], [0.0, 0.0]]);
+/// let params = DareParams::default();
+/// let mut sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None, &params)?;
+/// for rho in [0.1, 1.0, 10.0] {
+///     let r = mat![[rho]];
+///     dare_into(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &params, &mut sol)?;
+///     let fresh = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &params)?;
+///     assert_eq!((&sol.x, &sol.k), (&fresh.x, &fresh.k));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn dare_into(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+    out: &mut DareSolution,
+) -> Result<(), LinalgError> {
+    if crate::small::dare::dare_into(a, b, q, r, s, params, out).is_some() {
+        return Ok(());
+    }
+    *out = general(a, b, q, r, s, params)?;
+    Ok(())
+}
+
+/// The general solver behind [`dare`] and [`dare_into`] (any order; the input checks and
+/// every typed error).
+fn general(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+) -> Result<DareSolution, LinalgError> {
     let p = Problem::new(a, b, q, r, s)?;
     let mut w = Work::new(p.n, p.m);
     let t = p.transform()?;
@@ -1685,6 +1744,121 @@ mod tests {
             Err(LinalgError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 3),
             other => panic!("expected NoConvergence, got {other:?}"),
         }
+    }
+
+    /// `dare_into` gives `dare`'s bits whatever storage it is handed: of other shapes
+    /// (resized), from the fixed-size path for a general-path problem and back, and with
+    /// a cross weight; on error it reports `dare`'s error and the storage serves the next
+    /// call.
+    #[test]
+    fn dare_into_matches_dare_and_resizes() {
+        let params = DareParams::default();
+        let problem = |n: usize| {
+            let (a, b) = benchmark_system(n);
+            let m = b.ncols();
+            let s = Mat::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
+            (
+                a,
+                b,
+                Mat::<f64>::identity(n, n),
+                Mat::<f64>::identity(m, m),
+                s,
+            )
+        };
+        let (a, b, q, r, _) = problem(3);
+        let mut out = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+        )
+        .unwrap();
+        for n in [5, 12, 2, 16, 4] {
+            let (a, b, q, r, s) = problem(n);
+            for s in [None, Some(s.as_ref())] {
+                dare_into(
+                    a.as_ref(),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    s,
+                    &params,
+                    &mut out,
+                )
+                .unwrap();
+                let fresh =
+                    dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params).unwrap();
+                assert_eq!((out.x.nrows(), out.k.nrows()), (n, b.ncols()), "n = {n}");
+                assert_eq!(out.x, fresh.x, "n = {n}");
+                assert_eq!(out.k, fresh.k, "n = {n}");
+                assert_eq!(out.closed_loop_eigenvalues, fresh.closed_loop_eigenvalues);
+                assert_eq!(out.residual.to_bits(), fresh.residual.to_bits(), "n = {n}");
+                assert_eq!(out.info, fresh.info, "n = {n}");
+            }
+        }
+        // The unreachable unstable mode of `unreachable_unstable_mode_is_named`.
+        let (a, b, q) = (
+            mat![[1.2, 0.0], [0.0, 0.5]],
+            mat![[0.0], [1.0]],
+            Mat::<f64>::identity(2, 2),
+        );
+        let r = mat![[1.0]];
+        let e = dare_into(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+            &mut out,
+        );
+        let expected = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+        );
+        assert_eq!(e.unwrap_err(), expected.unwrap_err());
+        let (a, b, q, r, _) = problem(4);
+        dare_into(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+            &mut out,
+        )
+        .unwrap();
+        let fresh = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+        )
+        .unwrap();
+        assert_eq!((&out.x, &out.k), (&fresh.x, &fresh.k));
+        // Bad input is refused with the argument named, as by `dare`.
+        let bad = Mat::<f64>::zeros(3, 1);
+        let e = dare_into(
+            a.as_ref(),
+            bad.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+            &mut out,
+        );
+        assert!(
+            matches!(e, Err(LinalgError::Dimension { name: "b", .. })),
+            "{e:?}"
+        );
     }
 
     #[test]

@@ -6,13 +6,15 @@
 //!   2009); [`expm_into`] writes it into a caller's matrix without allocating.
 //! - [`dare`]: the stabilizing solution of
 //!   $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$, verified, with
-//!   [`dare_condition`] for a condition estimate and a forward-error bound.
+//!   [`dare_condition`] for a condition estimate and a forward-error bound; [`dare_into`]
+//!   solves into an earlier solution's storage (no allocation up to order 8).
 //! - [`stein`]: $X = A X A^T + Q$ for Schur-stable $A$.
 //! - [`eigenvalues`], [`spectral_radius`], [`symmetrize`], [`is_positive_definite`],
 //!   [`is_positive_semidefinite`].
 //!
 //! Matrices come in as faer views ([`faer::MatRef`]) and go out as owned [`faer::Mat`]
-//! (or, for [`expm_into`], into a [`faer::MatMut`]).
+//! (or, for [`expm_into`], into a [`faer::MatMut`]; for [`dare_into`], into a
+//! [`DareSolution`]'s storage).
 //! Every routine validates its input and returns a [`LinalgError`] naming the argument at
 //! fault; none panics on user data.
 //!
@@ -43,7 +45,7 @@ mod small;
 mod stein;
 
 pub use dare::{
-    DareCondition, DareInfo, DareMethod, DareParams, DareSolution, dare, dare_condition,
+    DareCondition, DareInfo, DareMethod, DareParams, DareSolution, dare, dare_condition, dare_into,
 };
 pub use dense::end_faer_simd;
 pub use eig::eigenvalues;

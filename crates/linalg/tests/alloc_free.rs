@@ -1,9 +1,10 @@
 //! Allocation counts of the fixed-size paths (counting global allocator, this thread):
 //! `expm_into` allocates nothing up to order 8, `expm` only its result;
+//! `dare_into` nothing up to order 8, `dare` only its three results;
 //! `is_positive_definite` nothing up to order 8, one vector above.
 
 use faer::Mat;
-use lqg_linalg::{expm, expm_into, is_positive_definite};
+use lqg_linalg::{DareParams, dare, dare_into, expm, expm_into, is_positive_definite};
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 
@@ -53,5 +54,79 @@ fn positive_definite_check_allocates_only_above_order_8() {
         let count = allocations() - before;
         assert_eq!(answers, (true, false), "n = {n}");
         assert_eq!(count, if n <= 8 { 0 } else { 2 }, "n = {n}");
+    }
+}
+
+/// A stabilizable, detectable system of order `n` with `m` inputs, entries from a formula
+/// (spectral radius of `a` above one for `n >= 2`), `q` positive definite, `r = I`.
+fn dare_system(n: usize, m: usize) -> [Mat<f64>; 4] {
+    let a = Mat::<f64>::from_fn(n, n, |i, j| {
+        1.4 * (0.3 + 1.7 * (i * n + j) as f64).sin() / (n as f64).sqrt()
+    });
+    let b = Mat::<f64>::from_fn(n, m, |i, j| (1.1 + 0.9 * (i * m + j) as f64).cos());
+    let q = Mat::<f64>::from_fn(n, n, |i, j| {
+        if i == j {
+            2.0
+        } else {
+            0.3 / (1 + i + j) as f64
+        }
+    });
+    [a, b, q, Mat::identity(m, m)]
+}
+
+/// Orders 1 to 8 with one to `n` inputs: with an earlier solution's storage of the right
+/// shapes, `dare_into` makes no allocation and returns `dare`'s bits; `dare` allocates its
+/// three results (X, K and the eigenvalue vector).
+#[test]
+fn dare_into_does_not_allocate_up_to_order_8() {
+    let params = DareParams::default();
+    for n in 1..=8 {
+        for m in 1..=n {
+            let [a, b, q, r] = dare_system(n, m);
+            let solve = || {
+                dare(
+                    a.as_ref(),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    None,
+                    &params,
+                )
+            };
+            let mut out = solve().unwrap();
+            // A different problem of the same shapes first, so that every field changes.
+            let q2 = &q * 3.0;
+            dare_into(
+                a.as_ref(),
+                b.as_ref(),
+                q2.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
+                &mut out,
+            )
+            .unwrap();
+            let before = allocations();
+            dare_into(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
+                &mut out,
+            )
+            .unwrap();
+            let into = allocations() - before;
+            let before = allocations();
+            let fresh = solve().unwrap();
+            let owned = allocations() - before;
+            assert_eq!((into, owned), (0, 3), "n = {n}, m = {m}");
+            assert_eq!(out.x, fresh.x, "n = {n}, m = {m}");
+            assert_eq!(out.k, fresh.k, "n = {n}, m = {m}");
+            assert_eq!(out.closed_loop_eigenvalues, fresh.closed_loop_eigenvalues);
+            assert_eq!(out.residual.to_bits(), fresh.residual.to_bits());
+            assert_eq!(out.info, fresh.info, "n = {n}, m = {m}");
+        }
     }
 }

@@ -24,7 +24,7 @@ pub const TARGETS: &[BenchTarget] = &[
     BenchTarget {
         package: "lqg-linalg",
         bench: "linalg",
-        filter: r"^(expm/5x5|expm_into/5x5|dare/paper|dare/random_n[0-9]+|parts/.*)$",
+        filter: r"^(expm/5x5|expm_into/5x5|dare/paper|dare_into/paper|dare/random_n[0-9]+|parts/.*)$",
     },
     BenchTarget {
         package: "lqg-plant",
@@ -155,12 +155,17 @@ pub fn combined_filter() -> String {
     format!("^({})$", parts.join("|"))
 }
 
-/// The ids measured a second time ([`keep_lower`]): the goals, `expm_into/5x5` (quoted
-/// in the exponential's limits), the DARE's scaling series and the `parts/*` (summed into
-/// the measured floors).
+/// The ids measured a second time ([`keep_lower`]): the goals, `expm_into/5x5` and
+/// `dare_into/paper` (quoted in the limits of the exponential and of `dare/paper`), the
+/// DARE's scaling series and the `parts/*` (summed into the measured floors).
 pub fn second_round_filter(goals: &[&str]) -> String {
     let mut ids: Vec<&str> = goals.to_vec();
-    ids.extend(["expm_into/5x5", "dare/random_n[0-9]+", "parts/.*"]);
+    ids.extend([
+        "expm_into/5x5",
+        "dare_into/paper",
+        "dare/random_n[0-9]+",
+        "parts/.*",
+    ]);
     format!("^({})$", ids.join("|"))
 }
 
@@ -340,7 +345,7 @@ mod tests {
         let f = second_round_filter(&["expm/5x5", "dare/paper"]);
         assert_eq!(
             f,
-            "^(expm/5x5|dare/paper|expm_into/5x5|dare/random_n[0-9]+|parts/.*)$"
+            "^(expm/5x5|dare/paper|expm_into/5x5|dare_into/paper|dare/random_n[0-9]+|parts/.*)$"
         );
     }
 

@@ -190,6 +190,7 @@ fn our_ids(r: &Results) -> Vec<String> {
         "expm_into/5x5",
         "c2d/paper",
         "dare/paper",
+        "dare_into/paper",
         "dare/paper_filter",
         "dlqe/paper",
         "dlqr/paper",
@@ -523,6 +524,37 @@ fn measured_floor(out: &mut String, r: &Results, id: &str, limit: f64) {
     within_the_floor(out, r, id);
 }
 
+/// A goal whose work also runs without allocating, quoted in its limits.
+struct AllocationFree {
+    /// The goal's id.
+    goal: &'static str,
+    /// The allocation-free call's id.
+    into: &'static str,
+    /// What that call is.
+    what: &'static str,
+    /// What the goal's call returns (and allocates).
+    returns: &'static str,
+    /// The part that times the returned storage alone, and what it covers.
+    alloc_part: (&'static str, &'static str),
+}
+
+const ALLOCATION_FREE: [AllocationFree; 2] = [
+    AllocationFree {
+        goal: "expm/5x5",
+        into: "expm_into/5x5",
+        what: "the same exponential into a preallocated matrix",
+        returns: "matrix",
+        alloc_part: ("parts/alloc_expm_5x5", ""),
+    },
+    AllocationFree {
+        goal: "dare/paper",
+        into: "dare_into/paper",
+        what: "the same solve into an earlier solution's storage",
+        returns: "X, K and eigenvalues",
+        alloc_part: ("parts/alloc_dare_paper", "X and K "),
+    },
+];
+
 fn limits(out: &mut String, r: &Results, v: &Verdict) {
     let id = v.goal.id;
     let (Some(m), Some(l)) = (v.median_s, v.limit_s) else {
@@ -615,20 +647,24 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         sampling_floor(out, r, id, l);
     }
     measured_floor(out, r, id, l);
-    if id == "expm/5x5"
-        && let Some(into) = r.median("expm_into/5x5")
+    if let Some(a) = ALLOCATION_FREE.iter().find(|a| a.goal == id)
+        && let Some(into) = r.median(a.into)
     {
-        let alone = match r.median("parts/alloc_expm_5x5") {
-            Some(a) if a > m - into => format!(
-                " ({} timed alone: in the call it overlaps the kernel)",
-                fmt_time(a)
+        let (part, covers) = a.alloc_part;
+        let alone = match r.median(part) {
+            Some(t) if t > m - into => format!(
+                " ({covers}{} timed alone: in the call it overlaps the kernel)",
+                fmt_time(t)
             ),
-            Some(a) => format!(" ({} timed alone)", fmt_time(a)),
+            Some(t) => format!(" ({covers}{} timed alone)", fmt_time(t)),
             None => String::new(),
         };
         let _ = writeln!(
             out,
-            "  - Without the returned matrix: `expm_into/5x5` (the same exponential into a preallocated matrix, no allocation) takes {}, {} of the goal; the allocation adds {} to the call{alone}.",
+            "  - Without the returned {}: `{}` ({}, no allocation) takes {}, {} of the goal; the allocation adds {} to the call{alone}.",
+            a.returns,
+            a.into,
+            a.what,
             fmt_time(into),
             pct(into / l),
             fmt_time(m - into),
@@ -1254,6 +1290,37 @@ mod tests {
             l.ends_with(
                 "adds 300 ns to the call (400 ns timed alone: in the call it overlaps the kernel)."
             ),
+            "{l}"
+        );
+    }
+
+    #[test]
+    fn dare_limit_quotes_the_allocation_free_call() {
+        let mut r = sample();
+        let line = |r: &Results| {
+            render(r)
+                .lines()
+                .find(|l| l.contains("Without the returned X"))
+                .map(str::to_string)
+        };
+        assert_eq!(line(&r), None, "no dare_into/paper median, no line");
+        r.ours.insert(
+            "dare_into/paper".into(),
+            crate::bench_compare::results::tests::est("dare_into/paper", 11.5e-6),
+        );
+        r.ours.insert(
+            "parts/alloc_dare_paper".into(),
+            crate::bench_compare::results::tests::est("parts/alloc_dare_paper", 2e-7),
+        );
+        let l = line(&r).unwrap();
+        // The sample's dare/paper takes 12 us against a 2 us goal: 500 ns of allocation,
+        // more than X and K alone take.
+        assert!(
+            l.starts_with("  - Without the returned X, K and eigenvalues: `dare_into/paper` (the same solve into an earlier solution's storage, no allocation) takes 11.5 µs, 575 % of the goal"),
+            "{l}"
+        );
+        assert!(
+            l.ends_with("the allocation adds 500 ns to the call (X and K 200 ns timed alone)."),
             "{l}"
         );
     }

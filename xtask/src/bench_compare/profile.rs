@@ -33,6 +33,7 @@ pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("expm_into/5x5", 20, 220, None),
     ("c2d/paper", 20, 220, None),
     ("dare/paper", 20, 120, None),
+    ("dare_into/paper", 20, 120, None),
     ("dlqe/paper", 20, 120, None),
     ("dlqr/paper", 20, 120, None),
     ("dare/random_n16", 2, 12, None),

@@ -287,7 +287,7 @@ impl Results {
                 let s = self.info_usize(id, "squarings")?;
                 flops::expm(self.info_usize(id, "n")?, d, s as u32)
             }
-            "dare/paper" | "dlqr/paper" => dare_of(id),
+            "dare/paper" | "dare_into/paper" | "dlqr/paper" => dare_of(id),
             "dlqe/paper" => Some(flops::dlqe(
                 self.info_usize(id, "n")?,
                 self.info_usize(id, "m")?,

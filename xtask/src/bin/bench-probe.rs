@@ -26,7 +26,7 @@ use std::time::Instant;
 use faer::{Accum, Mat, Par};
 use lqg_control::{Lqg, ServoMap, dlqr};
 use lqg_estimation::{FilteringObserver, dlqe};
-use lqg_linalg::{DareParams, dare, expm, expm_into, expm_with_info};
+use lqg_linalg::{DareParams, DareSolution, dare, dare_into, expm, expm_into, expm_with_info};
 use lqg_plant::{ContinuousStateSpace, Discretization, c2d};
 use lqg_sim::{MonteCarloOptions, Scenario, Signal, Simulation, Trajectory, Workspace};
 use problem_file as pf;
@@ -73,6 +73,7 @@ const IDS: &[&str] = &[
     "expm_into/5x5",
     "c2d/paper",
     "dare/paper",
+    "dare_into/paper",
     "dare/random_n16",
     "dare/random_n64",
     "dare/random_n256",
@@ -96,6 +97,8 @@ enum Case {
     ExpmInto(Mat<f64>, Mat<f64>),
     C2d(Box<ContinuousStateSpace>, f64),
     Dare(Dare),
+    /// The problem and the storage `dare_into` writes into (an earlier solution).
+    DareInto(Dare, Box<DareSolution>),
     Dlqe(Dare, Mat<f64>),
     Dlqr(Dare),
     Step(Box<Lqg<FilteringObserver>>, Vec<f64>, Vec<f64>),
@@ -169,6 +172,19 @@ impl Case {
                 pf::at(&paper, "dt").as_f64().ok_or("paper: no `dt`")?,
             ),
             "dare/paper" => Case::Dare(paper_dare(&paper)),
+            "dare_into/paper" => {
+                let d = paper_dare(&paper);
+                let out = dare(
+                    d.a.as_ref(),
+                    d.b.as_ref(),
+                    d.q.as_ref(),
+                    d.r.as_ref(),
+                    None,
+                    &DareParams::default(),
+                )
+                .map_err(|e| e.to_string())?;
+                Case::DareInto(d, Box::new(out))
+            }
             "dlqr/paper" => Case::Dlqr(paper_dare(&paper)),
             "dlqe/paper" => Case::Dlqe(
                 Dare {
@@ -258,6 +274,19 @@ impl Case {
                     )
                     .unwrap(),
                 );
+            }
+            Case::DareInto(d, out) => {
+                dare_into(
+                    black_box(d.a.as_ref()),
+                    d.b.as_ref(),
+                    d.q.as_ref(),
+                    d.r.as_ref(),
+                    None,
+                    &params,
+                    out,
+                )
+                .unwrap();
+                black_box(&*out);
             }
             Case::Dlqr(d) => {
                 black_box(
@@ -402,6 +431,7 @@ fn info() -> Result<Value, String> {
     };
     let paper_lqr = dare_info(&paper_dare(&paper))?;
     out.insert("dare/paper".into(), paper_lqr.clone());
+    out.insert("dare_into/paper".into(), paper_lqr.clone());
     out.insert("dlqr/paper".into(), paper_lqr);
     // dlqe solves the dual DARE (F', C', G Q G', R).
     let g = pf::try_mat(&paper, "kalman/g")?;

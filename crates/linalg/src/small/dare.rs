@@ -4,7 +4,8 @@
 //! with $S$ eliminated, then Newton-Hewer defect correction driven by a compensated
 //! residual, then the same verification), with every matrix an `N x N` array: `n x m`,
 //! `m x n` and `m x m` blocks (`m <= n`) sit in the leading rows and columns of one,
-//! padded with zeros. Nothing allocates but the returned matrices and eigenvalue vector.
+//! padded with zeros. Nothing allocates but the returned matrices and eigenvalue vector
+//! (and, for `crate::dare_into` with storage of the right shapes, nothing at all).
 //! On x86-64 CPUs with AVX2 and FMA the whole solver runs compiled for them (the same
 //! operations, see [`solve_dispatch`]).
 //!
@@ -26,7 +27,7 @@
 use super::{Sq, lu_factor, mul, zeros};
 use crate::dare::{DareInfo, DareMethod, DareParams, DareSolution};
 use crate::dense;
-use faer::{Mat, MatRef, c64};
+use faer::{Mat, MatRef};
 
 /// The solution by the fixed-size path, or `None` when the general path must run (see the
 /// module documentation).
@@ -38,14 +39,55 @@ pub(crate) fn dare(
     s: Option<MatRef<'_, f64>>,
     params: &DareParams,
 ) -> Option<DareSolution> {
+    let (n, m) = (a.nrows(), b.ncols());
+    if !handles(n, m, params) {
+        return None;
+    }
+    // Allocated before the solver runs, so that the allocator's work overlaps it.
+    let mut out = DareSolution {
+        x: Mat::zeros(n, n),
+        k: Mat::zeros(m, n),
+        closed_loop_eigenvalues: Vec::with_capacity(n),
+        residual: f64::NAN,
+        info: DareInfo {
+            method: DareMethod::Doubling,
+            iterations: 0,
+            low_rank_steps: 0,
+            refinement_steps: 0,
+            smith_steps: 0,
+            residual_evaluations: 0,
+            scaling: 1.0,
+        },
+    };
+    dare_into(a, b, q, r, s, params, &mut out).map(|()| out)
+}
+
+/// Whether the fixed-size path takes a problem of order `n` with `m` inputs (before its
+/// input checks).
+fn handles(n: usize, m: usize, params: &DareParams) -> bool {
+    // The fixed-size path always refines on the compensated residual.
+    !(n == 0 || n > super::MAX_ORDER || m == 0 || m > n || n > params.compensated_up_to)
+}
+
+/// [`dare`] into the storage of `out`, resized where its shapes differ (then it allocates);
+/// `None` when the general path must run, with `out`'s eigenvalue vector possibly
+/// overwritten and the rest unchanged.
+pub(crate) fn dare_into(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+    out: &mut DareSolution,
+) -> Option<()> {
     #[cfg(test)]
     if tests::GENERAL_ONLY.with(std::cell::Cell::get) {
         return None;
     }
     let n = a.nrows();
     let m = b.ncols();
-    // The fixed-size path always refines on the compensated residual.
-    if n == 0 || n > super::MAX_ORDER || m == 0 || m > n || n > params.compensated_up_to {
+    if !handles(n, m, params) {
         return None;
     }
     // Shapes here, finiteness and symmetry on the loaded arrays (`Data::valid`): on any
@@ -61,14 +103,14 @@ pub(crate) fn dare(
         return None;
     }
     match n {
-        1 => solve_dispatch::<1>(a, b, q, r, s, m, params),
-        2 => solve_dispatch::<2>(a, b, q, r, s, m, params),
-        3 => solve_dispatch::<3>(a, b, q, r, s, m, params),
-        4 => solve_dispatch::<4>(a, b, q, r, s, m, params),
-        5 => solve_dispatch::<5>(a, b, q, r, s, m, params),
-        6 => solve_dispatch::<6>(a, b, q, r, s, m, params),
-        7 => solve_dispatch::<7>(a, b, q, r, s, m, params),
-        8 => solve_dispatch::<8>(a, b, q, r, s, m, params),
+        1 => solve_dispatch::<1>(a, b, q, r, s, m, params, out),
+        2 => solve_dispatch::<2>(a, b, q, r, s, m, params, out),
+        3 => solve_dispatch::<3>(a, b, q, r, s, m, params, out),
+        4 => solve_dispatch::<4>(a, b, q, r, s, m, params, out),
+        5 => solve_dispatch::<5>(a, b, q, r, s, m, params, out),
+        6 => solve_dispatch::<6>(a, b, q, r, s, m, params, out),
+        7 => solve_dispatch::<7>(a, b, q, r, s, m, params, out),
+        8 => solve_dispatch::<8>(a, b, q, r, s, m, params, out),
         _ => None,
     }
 }
@@ -88,15 +130,16 @@ fn solve_dispatch<const N: usize>(
     s: Option<MatRef<'_, f64>>,
     m: usize,
     params: &DareParams,
-) -> Option<DareSolution> {
+    out: &mut DareSolution,
+) -> Option<()> {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         #[allow(unsafe_code)]
         // SAFETY: the only requirement of `solve_avx2` is the `avx2` and `fma` target
         // features, detected at run time just above.
-        return unsafe { solve_avx2::<N>(a, b, q, r, s, m, params) };
+        return unsafe { solve_avx2::<N>(a, b, q, r, s, m, params, out) };
     }
-    solve::<N, false>(a, b, q, r, s, m, params)
+    solve::<N, false>(a, b, q, r, s, m, params, out)
 }
 
 /// [`solve`] compiled with AVX2 and FMA instructions.
@@ -110,8 +153,9 @@ fn solve_avx2<const N: usize>(
     s: Option<MatRef<'_, f64>>,
     m: usize,
     params: &DareParams,
-) -> Option<DareSolution> {
-    solve::<N, true>(a, b, q, r, s, m, params)
+    out: &mut DareSolution,
+) -> Option<()> {
+    solve::<N, true>(a, b, q, r, s, m, params, out)
 }
 
 /// Copies a `rows x cols` view into the leading block of an array.
@@ -1082,7 +1126,8 @@ fn solve<const N: usize, const V: bool>(
     s: Option<MatRef<'_, f64>>,
     m: usize,
     params: &DareParams,
-) -> Option<DareSolution> {
+    out: &mut DareSolution,
+) -> Option<()> {
     let d = Data::new(a, b, q, r, s, m);
     if !d.valid() {
         return None;
@@ -1141,8 +1186,8 @@ fn solve<const N: usize, const V: bool>(
         }
     }
     let ac = closed_loop(&d, &best.k);
-    let mut eigs: Vec<c64> = Vec::with_capacity(N);
-    super::eig::eigenvalues(&ac, &mut eigs).ok()?;
+    let eigs = &mut out.closed_loop_eigenvalues;
+    super::eig::eigenvalues(&ac, eigs).ok()?;
     let radius = eigs.first().map_or(0.0, |e| e.norm());
     if !(radius < 1.0 - params.stability_margin) || !(residual <= params.residual_tolerance) {
         return None;
@@ -1152,29 +1197,29 @@ fn solve<const N: usize, const V: bool>(
     } else {
         DareMethod::Doubling
     };
-    let mut xm = Mat::<f64>::zeros(N, N);
+    if out.x.nrows() != N || out.x.ncols() != N {
+        out.x = Mat::zeros(N, N);
+    }
     for (j, col) in x.iter().enumerate() {
-        xm.col_as_slice_mut(j).copy_from_slice(col);
+        out.x.col_as_slice_mut(j).copy_from_slice(col);
     }
-    let mut k = Mat::<f64>::zeros(m, N);
+    if out.k.nrows() != m || out.k.ncols() != N {
+        out.k = Mat::zeros(m, N);
+    }
     for (j, col) in best.k.iter().enumerate() {
-        k.col_as_slice_mut(j).copy_from_slice(&col[..m]);
+        out.k.col_as_slice_mut(j).copy_from_slice(&col[..m]);
     }
-    Some(DareSolution {
-        x: xm,
-        k,
-        closed_loop_eigenvalues: eigs,
-        residual,
-        info: DareInfo {
-            method,
-            iterations,
-            low_rank_steps: 0,
-            refinement_steps,
-            smith_steps,
-            residual_evaluations,
-            scaling,
-        },
-    })
+    out.residual = residual;
+    out.info = DareInfo {
+        method,
+        iterations,
+        low_rank_steps: 0,
+        refinement_steps,
+        smith_steps,
+        residual_evaluations,
+        scaling,
+    };
+    Some(())
 }
 
 #[cfg(test)]

@@ -97,7 +97,7 @@ pub struct DareInfo {
 }
 
 /// The verified stabilizing solution of a DARE.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DareSolution {
     /// $X = X^T$, the stabilizing solution.
     pub x: Mat<f64>,
@@ -1746,26 +1746,29 @@ mod tests {
         }
     }
 
-    /// `dare_into` gives `dare`'s bits whatever storage it is handed: of other shapes
-    /// (resized), from the fixed-size path for a general-path problem and back, and with
-    /// a cross weight; on error it reports `dare`'s error and the storage serves the next
-    /// call.
+    /// `dare_into` gives `dare`'s result whatever storage it is handed: of other shapes
+    /// (resized), from the fixed-size path for a general-path problem and back, with and
+    /// without a cross weight; on error it reports `dare`'s error, and the storage serves
+    /// the next call.
     #[test]
     fn dare_into_matches_dare_and_resizes() {
+        type Data = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Option<Mat<f64>>);
         let params = DareParams::default();
-        let problem = |n: usize| {
-            let (a, b) = benchmark_system(n);
-            let m = b.ncols();
-            let s = Mat::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
+        let both = |(a, b, q, r, s): &Data, out: &mut DareSolution| {
+            let (a, b, q, r, s) = (a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s.as_ref());
+            let s = s.map(|s| s.as_ref());
             (
-                a,
-                b,
-                Mat::<f64>::identity(n, n),
-                Mat::<f64>::identity(m, m),
-                s,
+                dare_into(a, b, q, r, s, &params, out),
+                dare(a, b, q, r, s, &params),
             )
         };
-        let (a, b, q, r, _) = problem(3);
+        let problem = |n: usize, cross: bool| -> Data {
+            let (a, b) = benchmark_system(n);
+            let m = b.ncols();
+            let s = cross.then(|| Mat::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos()));
+            (a, b, Mat::identity(n, n), Mat::identity(m, m), s)
+        };
+        let (a, b, q, r, _) = problem(3, false);
         let mut out = dare(
             a.as_ref(),
             b.as_ref(),
@@ -1776,88 +1779,31 @@ mod tests {
         )
         .unwrap();
         for n in [5, 12, 2, 16, 4] {
-            let (a, b, q, r, s) = problem(n);
-            for s in [None, Some(s.as_ref())] {
-                dare_into(
-                    a.as_ref(),
-                    b.as_ref(),
-                    q.as_ref(),
-                    r.as_ref(),
-                    s,
-                    &params,
-                    &mut out,
-                )
-                .unwrap();
-                let fresh =
-                    dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params).unwrap();
-                assert_eq!((out.x.nrows(), out.k.nrows()), (n, b.ncols()), "n = {n}");
-                assert_eq!(out.x, fresh.x, "n = {n}");
-                assert_eq!(out.k, fresh.k, "n = {n}");
-                assert_eq!(out.closed_loop_eigenvalues, fresh.closed_loop_eigenvalues);
-                assert_eq!(out.residual.to_bits(), fresh.residual.to_bits(), "n = {n}");
-                assert_eq!(out.info, fresh.info, "n = {n}");
+            for cross in [false, true] {
+                let (into, fresh) = both(&problem(n, cross), &mut out);
+                into.unwrap();
+                assert_eq!(out, fresh.unwrap(), "n = {n}, cross weight {cross}");
             }
         }
         // The unreachable unstable mode of `unreachable_unstable_mode_is_named`.
-        let (a, b, q) = (
+        let unreachable = (
             mat![[1.2, 0.0], [0.0, 0.5]],
             mat![[0.0], [1.0]],
-            Mat::<f64>::identity(2, 2),
+            Mat::identity(2, 2),
+            mat![[1.0]],
+            None,
         );
-        let r = mat![[1.0]];
-        let e = dare_into(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &params,
-            &mut out,
-        );
-        let expected = dare(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &params,
-        );
-        assert_eq!(e.unwrap_err(), expected.unwrap_err());
-        let (a, b, q, r, _) = problem(4);
-        dare_into(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &params,
-            &mut out,
-        )
-        .unwrap();
-        let fresh = dare(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &params,
-        )
-        .unwrap();
-        assert_eq!((&out.x, &out.k), (&fresh.x, &fresh.k));
+        let (into, fresh) = both(&unreachable, &mut out);
+        assert_eq!(into.unwrap_err(), fresh.unwrap_err());
+        let (into, fresh) = both(&problem(4, false), &mut out);
+        into.unwrap();
+        assert_eq!(out, fresh.unwrap());
         // Bad input is refused with the argument named, as by `dare`.
-        let bad = Mat::<f64>::zeros(3, 1);
-        let e = dare_into(
-            a.as_ref(),
-            bad.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &params,
-            &mut out,
-        );
+        let (a, _, q, r, _) = problem(4, false);
+        let (into, _) = both(&(a, Mat::zeros(3, 1), q, r, None), &mut out);
         assert!(
-            matches!(e, Err(LinalgError::Dimension { name: "b", .. })),
-            "{e:?}"
+            matches!(into, Err(LinalgError::Dimension { name: "b", .. })),
+            "{into:?}"
         );
     }
 

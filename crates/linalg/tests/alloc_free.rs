@@ -122,11 +122,7 @@ fn dare_into_does_not_allocate_up_to_order_8() {
             let fresh = solve().unwrap();
             let owned = allocations() - before;
             assert_eq!((into, owned), (0, 3), "n = {n}, m = {m}");
-            assert_eq!(out.x, fresh.x, "n = {n}, m = {m}");
-            assert_eq!(out.k, fresh.k, "n = {n}, m = {m}");
-            assert_eq!(out.closed_loop_eigenvalues, fresh.closed_loop_eigenvalues);
-            assert_eq!(out.residual.to_bits(), fresh.residual.to_bits());
-            assert_eq!(out.info, fresh.info, "n = {n}, m = {m}");
+            assert_eq!(out, fresh, "n = {n}, m = {m}");
         }
     }
 }

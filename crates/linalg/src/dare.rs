@@ -244,7 +244,7 @@ pub fn dare_into(
     params: &DareParams,
     out: &mut DareSolution,
 ) -> Result<(), LinalgError> {
-    if crate::small::dare::dare_into(a, b, q, r, s, params, out).is_some() {
+    if crate::small::dare::solve_into(a, b, q, r, s, params, out).is_some() {
         return Ok(());
     }
     *out = general(a, b, q, r, s, params)?;

@@ -59,7 +59,7 @@ pub(crate) fn dare(
             scaling: 1.0,
         },
     };
-    dare_into(a, b, q, r, s, params, &mut out).map(|()| out)
+    solve_into(a, b, q, r, s, params, &mut out).map(|()| out)
 }
 
 /// Whether the fixed-size path takes a problem of order `n` with `m` inputs (before its
@@ -72,7 +72,7 @@ fn handles(n: usize, m: usize, params: &DareParams) -> bool {
 /// [`dare`] into the storage of `out`, resized where its shapes differ (then it allocates);
 /// `None` when the general path must run, with `out`'s eigenvalue vector possibly
 /// overwritten and the rest unchanged.
-pub(crate) fn dare_into(
+pub(crate) fn solve_into(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,

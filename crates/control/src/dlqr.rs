@@ -4,10 +4,10 @@
 use crate::error::from_dare;
 use crate::{ControlError, check};
 use faer::{Mat, MatRef, c64};
-use lqg_linalg::{DareInfo, DareParams, dare};
+use lqg_linalg::{DareInfo, DareParams, DareSolution, dare, dare_into};
 
 /// The result of [`dlqr`], with MATLAB's names: `[K, S, e] = dlqr(A, B, Q, R, N)`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Dlqr {
     /// The state-feedback gain $K = (R + B^T S B)^{-1}(B^T S A + N^T)$, `m x n`;
     /// $u(k) = -K x(k)$ is optimal. The paper calls it $L$ (eqs. 19, 22-23).
@@ -102,13 +102,7 @@ pub fn dlqr(
     r: MatRef<'_, f64>,
     n: Option<MatRef<'_, f64>>,
 ) -> Result<Dlqr, ControlError> {
-    let (states, inputs) = check::lqr_data(a, b, q, r)?;
-    if let Some(n) = n {
-        check::shape("n", n, states, inputs, || {
-            format!("{states}x{inputs} (as b)")
-        })?;
-        check::finite("n", n)?;
-    }
+    check_data(a, b, q, r, n)?;
     let sol = dare(a, b, q, r, n, &DareParams::default()).map_err(from_dare)?;
     Ok(Dlqr {
         k: sol.k,
@@ -117,4 +111,75 @@ pub fn dlqr(
         residual: sol.residual,
         info: sol.info,
     })
+}
+
+/// [`dlqr`] into the storage of an earlier result: the same gain, Riccati solution and
+/// eigenvalues (the same bits), written into `out` through [`lqg_linalg::dare_into`],
+/// whose matrices and eigenvalue vector are reused when their shapes fit.
+///
+/// For gain scheduling and other loops that must not allocate: up to order 8, with
+/// `out` from an earlier call of the same shapes, the call makes no heap allocation
+/// (above, the solver allocates as [`dlqr`] does).
+///
+/// # Errors
+/// Those of [`dlqr`]. On error `out` keeps its storage, but its eigenvalues may have been
+/// overwritten: read `out` only after an `Ok`.
+///
+/// ```
+/// use faer::mat;
+/// use lqg_control::{dlqr, dlqr_into};
+///
+/// // Double integrator, h = 1: a schedule over the weight on the input.
+/// let (a, b, q) = (mat![[1.0, 1.0], [0.0, 1.0]], mat![[0.5], [1.0]], mat![[1.0, 0.0], [0.0, 0.0]]);
+/// let mut lqr = dlqr(a.as_ref(), b.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None)?;
+/// for rho in [0.1, 1.0, 10.0] {
+///     let r = mat![[rho]];
+///     dlqr_into(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &mut lqr)?;
+///     assert_eq!(lqr.k, dlqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None)?.k);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn dlqr_into(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n: Option<MatRef<'_, f64>>,
+    out: &mut Dlqr,
+) -> Result<(), ControlError> {
+    check_data(a, b, q, r, n)?;
+    // The solver's view of `out`'s storage (empty faer matrices do not allocate).
+    let mut sol = DareSolution {
+        x: std::mem::replace(&mut out.s, Mat::new()),
+        k: std::mem::replace(&mut out.k, Mat::new()),
+        closed_loop_eigenvalues: std::mem::take(&mut out.e),
+        residual: out.residual,
+        info: out.info,
+    };
+    let result = dare_into(a, b, q, r, n, &DareParams::default(), &mut sol);
+    out.s = sol.x;
+    out.k = sol.k;
+    out.e = sol.closed_loop_eigenvalues;
+    result.map_err(from_dare)?;
+    out.residual = sol.residual;
+    out.info = sol.info;
+    Ok(())
+}
+
+/// The input checks of [`dlqr`]: the LQR data and the cross weight `n`.
+fn check_data(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n: Option<MatRef<'_, f64>>,
+) -> Result<(), ControlError> {
+    let (states, inputs) = check::lqr_data(a, b, q, r)?;
+    if let Some(n) = n {
+        check::shape("n", n, states, inputs, || {
+            format!("{states}x{inputs} (as b)")
+        })?;
+        check::finite("n", n)?;
+    }
+    Ok(())
 }

@@ -2,7 +2,8 @@
 //! tracking forms, servo targets and the LQG controller of Rabbani & Khan, section IV.
 //!
 //! - [`dlqr`] → [`Dlqr`]: $u = -K x$ minimizing $\sum x^T Q x + u^T R u + 2 x^T N u$
-//!   (MATLAB `dlqr`; the paper's eqs. 21-23).
+//!   (MATLAB `dlqr`; the paper's eqs. 21-23); [`dlqr_into`] solves into an earlier
+//!   result's storage (no allocation up to order 8).
 //! - [`finite_horizon_lqr`] → [`FiniteHorizonLqr`]: the time-varying gains $L(k)$ of the
 //!   backward Riccati recursion; [`finite_horizon_tracking`] →
 //!   [`FiniteHorizonTracking`]: the exact law for a reference trajectory (eq. 20).
@@ -55,7 +56,7 @@ mod finite_horizon;
 mod lqg;
 mod servo;
 
-pub use dlqr::{Dlqr, dlqr};
+pub use dlqr::{Dlqr, dlqr, dlqr_into};
 pub use error::ControlError;
 pub use finite_horizon::{
     FiniteHorizonLqr, FiniteHorizonTracking, finite_horizon_lqr, finite_horizon_tracking,

@@ -1,9 +1,9 @@
 //! `dlqr` against the SciPy / python-control / SLICOT / Octave / mpmath fixture, the
 //! paper's eq. (23), the cross weight, closed-loop stability on seeded random systems.
 
-use crate::common::{mat, paper, rel_err};
+use crate::common::{allocations, mat, paper, rel_err};
 use faer::{Mat, mat};
-use lqg_control::dlqr;
+use lqg_control::{ControlError, dlqr, dlqr_into};
 use lqg_linalg::{eigenvalues, spectral_radius};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -199,4 +199,76 @@ fn cross_weight_matches_the_eliminated_problem() {
     );
     assert!(rel_err(&with_n.s, &free.s) < 1e-12);
     check_dare(&p.f, &p.g, &q, &r, Some(&n), &with_n, 1e-13);
+}
+
+/// `dlqr_into` gives `dlqr`'s result in an earlier result's storage: on the paper's
+/// design with a sweep of input weights (no allocation at order 4), on a system of order
+/// 12 (the general solver) and back, with a cross weight, and through the errors.
+#[test]
+fn dlqr_into_matches_dlqr_and_does_not_allocate_at_the_papers_order() {
+    let p = paper();
+    let q = Mat::<f64>::identity(4, 4);
+    let paper_into = |r: &Mat<f64>, out: &mut lqg_control::Dlqr| {
+        dlqr_into(
+            p.f.as_ref(),
+            p.g.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            out,
+        )
+    };
+    let mut out = paper_dlqr();
+    for rho in [0.05, 0.2, 1.0, 5.0] {
+        let r = mat![[rho]];
+        let before = allocations();
+        paper_into(&r, &mut out).unwrap();
+        assert_eq!(allocations() - before, 0, "rho = {rho}");
+        let fresh = dlqr(p.f.as_ref(), p.g.as_ref(), q.as_ref(), r.as_ref(), None).unwrap();
+        assert_eq!(out, fresh, "rho = {rho}");
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
+    let (n, m) = (12, 3);
+    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-0.5..0.5));
+    let b = Mat::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+    let cross = Mat::from_fn(n, m, |_, _| rng.random_range(-0.05..0.05));
+    let (qn, rn) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
+    for nw in [None, Some(cross.as_ref())] {
+        dlqr_into(
+            a.as_ref(),
+            b.as_ref(),
+            qn.as_ref(),
+            rn.as_ref(),
+            nw,
+            &mut out,
+        )
+        .unwrap();
+        assert_eq!(
+            out,
+            dlqr(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw).unwrap()
+        );
+    }
+    // An unreachable unstable mode: dlqr's error; then the storage serves again.
+    let (au, bu) = (mat![[1.2, 0.0], [0.0, 0.5]], mat![[0.0], [1.0]]);
+    let qu = Mat::<f64>::identity(2, 2);
+    let e = dlqr_into(
+        au.as_ref(),
+        bu.as_ref(),
+        qu.as_ref(),
+        mat![[1.0]].as_ref(),
+        None,
+        &mut out,
+    );
+    assert!(
+        matches!(e, Err(ControlError::NotStabilizable { .. })),
+        "{e:?}"
+    );
+    paper_into(&mat![[0.2]], &mut out).unwrap();
+    assert_eq!(out, paper_dlqr());
+    // Bad input names the argument, as dlqr does (r = q has the wrong shape).
+    let e = paper_into(&q, &mut out);
+    assert_eq!(
+        e.unwrap_err(),
+        dlqr(p.f.as_ref(), p.g.as_ref(), q.as_ref(), q.as_ref(), None).unwrap_err()
+    );
 }

@@ -4,7 +4,9 @@
 //! `is_positive_definite` nothing up to order 8, one vector above.
 
 use faer::Mat;
-use lqg_linalg::{DareParams, dare, dare_into, expm, expm_into, is_positive_definite};
+use lqg_linalg::{
+    DareParams, DareSolution, dare, dare_into, expm, expm_into, is_positive_definite,
+};
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 
@@ -83,7 +85,7 @@ fn dare_into_does_not_allocate_up_to_order_8() {
     for n in 1..=8 {
         for m in 1..=n {
             let [a, b, q, r] = dare_system(n, m);
-            let solve = || {
+            let solve = |q: &Mat<f64>| {
                 dare(
                     a.as_ref(),
                     b.as_ref(),
@@ -93,33 +95,25 @@ fn dare_into_does_not_allocate_up_to_order_8() {
                     &params,
                 )
             };
-            let mut out = solve().unwrap();
+            let solve_into = |q: &Mat<f64>, out: &mut DareSolution| {
+                dare_into(
+                    a.as_ref(),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    None,
+                    &params,
+                    out,
+                )
+            };
+            let mut out = solve(&q).unwrap();
             // A different problem of the same shapes first, so that every field changes.
-            let q2 = &q * 3.0;
-            dare_into(
-                a.as_ref(),
-                b.as_ref(),
-                q2.as_ref(),
-                r.as_ref(),
-                None,
-                &params,
-                &mut out,
-            )
-            .unwrap();
+            solve_into(&(&q * 3.0), &mut out).unwrap();
             let before = allocations();
-            dare_into(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &params,
-                &mut out,
-            )
-            .unwrap();
+            solve_into(&q, &mut out).unwrap();
             let into = allocations() - before;
             let before = allocations();
-            let fresh = solve().unwrap();
+            let fresh = solve(&q).unwrap();
             let owned = allocations() - before;
             assert_eq!((into, owned), (0, 3), "n = {n}, m = {m}");
             assert_eq!(out, fresh, "n = {n}, m = {m}");

@@ -532,8 +532,8 @@ struct AllocationFree {
     into: &'static str,
     /// What that call is.
     what: &'static str,
-    /// What the goal's call returns (and allocates).
-    returns: &'static str,
+    /// What the goal's call returns (and allocates), and the subject of "add(s)".
+    returns: (&'static str, &'static str),
     /// The part that times the returned storage alone, and what it covers.
     alloc_part: (&'static str, &'static str),
 }
@@ -543,14 +543,14 @@ const ALLOCATION_FREE: [AllocationFree; 2] = [
         goal: "expm/5x5",
         into: "expm_into/5x5",
         what: "the same exponential into a preallocated matrix",
-        returns: "matrix",
+        returns: ("matrix", "the allocation adds"),
         alloc_part: ("parts/alloc_expm_5x5", ""),
     },
     AllocationFree {
         goal: "dare/paper",
         into: "dare_into/paper",
         what: "the same solve into an earlier solution's storage",
-        returns: "X, K and eigenvalues",
+        returns: ("X, K and eigenvalues", "the allocations add"),
         alloc_part: ("parts/alloc_dare_paper", "X and K "),
     },
 ];
@@ -661,12 +661,13 @@ fn limits(out: &mut String, r: &Results, v: &Verdict) {
         };
         let _ = writeln!(
             out,
-            "  - Without the returned {}: `{}` ({}, no allocation) takes {}, {} of the goal; the allocation adds {} to the call{alone}.",
-            a.returns,
+            "  - Without the returned {}: `{}` ({}, no allocation) takes {}, {} of the goal; {} {} to the call{alone}.",
+            a.returns.0,
             a.into,
             a.what,
             fmt_time(into),
             pct(into / l),
+            a.returns.1,
             fmt_time(m - into),
         );
     }
@@ -1320,7 +1321,7 @@ mod tests {
             "{l}"
         );
         assert!(
-            l.ends_with("the allocation adds 500 ns to the call (X and K 200 ns timed alone)."),
+            l.ends_with("the allocations add 500 ns to the call (X and K 200 ns timed alone)."),
             "{l}"
         );
     }

@@ -1,6 +1,7 @@
 //! Criterion benchmarks of lqg-estimation on the paper's model: `dlqe/paper` (the design,
-//! goal within 1.5x of `dare/paper` in lqg-linalg), `dare/paper_filter` (the dual DARE
-//! alone, for the overhead of `dlqe` around it), and one step of each observer. The
+//! goal within 1.5x of `dare/paper` in lqg-linalg), `dlqe_into/paper` (the same design into
+//! the storage of the last, allocation-free), `dare/paper_filter` (the dual DARE alone, for
+//! the overhead of `dlqe` around it), and one step of each observer. The
 //! matrices come from the problem file of `cargo xtask bench-problems`.
 
 #[path = "../../../xtask/src/bench_compare/problem_file.rs"]
@@ -8,7 +9,7 @@ mod problem_file;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use lqg_estimation::{FilteringObserver, KalmanFilter, KalmanModel, Observer, dlqe};
+use lqg_estimation::{FilteringObserver, KalmanFilter, KalmanModel, Observer, dlqe, dlqe_into};
 use lqg_linalg::{DareParams, dare};
 use std::hint::black_box;
 
@@ -36,6 +37,29 @@ fn bench_dlqe(c: &mut Criterion) {
                 q.as_ref(),
                 r.as_ref(),
                 None,
+            )
+            .unwrap()
+        })
+    });
+    let mut out = dlqe(
+        f.as_ref(),
+        Some(gw.as_ref()),
+        cm.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+    )
+    .unwrap();
+    c.bench_function("dlqe_into/paper", |b| {
+        b.iter(|| {
+            dlqe_into(
+                black_box(f.as_ref()),
+                Some(gw.as_ref()),
+                cm.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &mut out,
             )
             .unwrap()
         })

@@ -4,8 +4,9 @@
 
 use crate::dense::{backward_solve_t, cholesky, forward_solve};
 use crate::{EstimationError, check};
-use faer::{Mat, MatRef, c64};
-use lqg_linalg::{DareParams, LinalgError, Obstruction, dare};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, c64, get_global_parallelism};
+use lqg_linalg::{DareInfo, DareParams, DareSolution, LinalgError, Obstruction, dare, dare_into};
 
 /// The steady-state Kalman filter returned by [`dlqe`].
 ///
@@ -27,7 +28,7 @@ use lqg_linalg::{DareParams, LinalgError, Obstruction, dare};
 /// (innovation) gain $M$ of the measurement update $\hat x(k) = \bar x(k) + M(y(k) - C \bar x(k))$
 /// (paper eq. 12, whose gain eq. 17 prints), while python-control's is the predictor gain
 /// $L = A M$ of $\hat x(k+1) = A \hat x(k) + B u(k) + L(y(k) - C \hat x(k))$.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Dlqe {
     /// $M = P C^T (C P C^T + R)^{-1}$, `n x p`: the filter (innovation) gain of the
     /// measurement update, MATLAB's `M`, the $K$ of paper eqs. (12) and (17). Use it with
@@ -53,6 +54,13 @@ pub struct Dlqe {
     /// Relative residual of the filter Riccati equation as reported by
     /// [`lqg_linalg::dare`].
     pub riccati_residual: f64,
+    /// What the Riccati solver did (method, doubling and Newton steps), as reported by
+    /// [`lqg_linalg::dare`].
+    pub riccati_info: DareInfo,
+    /// The gain of the dual control DARE, $(C P C^T + R)^{-1} (C P A^T + N^T G^T)$, `p x n`
+    /// ($L^T$ in exact arithmetic; [`predictor_gain`](Self::predictor_gain) is formed
+    /// from $M$ instead): kept so that [`dlqe_into`] can solve into its storage.
+    dual_gain: Mat<f64>,
 }
 
 /// Designs the steady-state Kalman filter of a discrete model, MATLAB
@@ -123,7 +131,108 @@ pub fn dlqe(
     r: MatRef<'_, f64>,
     n: Option<MatRef<'_, f64>>,
 ) -> Result<Dlqe, EstimationError> {
-    // Validation, in argument order.
+    check_data(a, g, c, q, r, n)?;
+    let dual = DualWeights::new(g, q, n)?;
+    let sol = dare(
+        a.transpose(),
+        c.transpose(),
+        dual.q(q),
+        r,
+        dual.s(n),
+        &DareParams::default(),
+    )
+    .map_err(translate)?;
+    let mut out = Dlqe {
+        filter_gain: Mat::new(),
+        predictor_gain: Mat::new(),
+        a_priori_covariance: sol.x,
+        a_posteriori_covariance: Mat::new(),
+        innovation_covariance: Mat::new(),
+        estimator_eigenvalues: sol.closed_loop_eigenvalues,
+        riccati_residual: sol.residual,
+        riccati_info: sol.info,
+        dual_gain: sol.k,
+    };
+    gains(a, c, r, dual.s(n), &mut out)?;
+    Ok(out)
+}
+
+/// [`dlqe`] into the storage of an earlier design: the same result (the same bits),
+/// written into `out`, whose matrices and eigenvalue vector are reused when their shapes
+/// fit and resized otherwise.
+///
+/// For repeated designs in a loop (noise-covariance sweeps, gain scheduling, an adaptive
+/// filter that must not allocate): on a model of order up to 8 with `g` absent or the
+/// identity, a `q` that is exactly symmetric, `n` absent or with `g` absent, and `out` of
+/// the right shapes, the call makes no heap allocation ([`dlqe`] allocates its results).
+/// Otherwise it allocates what [`dlqe`] would for the products with `g`, and the Riccati
+/// solver allocates as [`lqg_linalg::dare_into`] does above order 8.
+///
+/// # Errors
+/// Those of [`dlqe`]. On error `out` keeps its storage but not necessarily its values:
+/// read it only after an `Ok`.
+///
+/// ```
+/// use faer::mat;
+/// use lqg_estimation::{dlqe, dlqe_into};
+///
+/// // The filter gain of a random walk against the measurement noise.
+/// let (a, c, q) = (mat![[1.0]], mat![[1.0]], mat![[1.0]]);
+/// let mut design = dlqe(a.as_ref(), None, c.as_ref(), q.as_ref(), mat![[1.0]].as_ref(), None)?;
+/// for rv in [0.1, 1.0, 10.0] {
+///     let r = mat![[rv]];
+///     dlqe_into(a.as_ref(), None, c.as_ref(), q.as_ref(), r.as_ref(), None, &mut design)?;
+///     let fresh = dlqe(a.as_ref(), None, c.as_ref(), q.as_ref(), r.as_ref(), None)?;
+///     assert_eq!(design, fresh);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn dlqe_into(
+    a: MatRef<'_, f64>,
+    g: Option<MatRef<'_, f64>>,
+    c: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n: Option<MatRef<'_, f64>>,
+    out: &mut Dlqe,
+) -> Result<(), EstimationError> {
+    check_data(a, g, c, q, r, n)?;
+    let dual = DualWeights::new(g, q, n)?;
+    // The solver's view of `out`'s storage (empty faer matrices do not allocate).
+    let mut sol = DareSolution {
+        x: std::mem::replace(&mut out.a_priori_covariance, Mat::new()),
+        k: std::mem::replace(&mut out.dual_gain, Mat::new()),
+        closed_loop_eigenvalues: std::mem::take(&mut out.estimator_eigenvalues),
+        residual: out.riccati_residual,
+        info: out.riccati_info,
+    };
+    let result = dare_into(
+        a.transpose(),
+        c.transpose(),
+        dual.q(q),
+        r,
+        dual.s(n),
+        &DareParams::default(),
+        &mut sol,
+    );
+    out.a_priori_covariance = sol.x;
+    out.dual_gain = sol.k;
+    out.estimator_eigenvalues = sol.closed_loop_eigenvalues;
+    result.map_err(translate)?;
+    out.riccati_residual = sol.residual;
+    out.riccati_info = sol.info;
+    gains(a, c, r, dual.s(n), out)
+}
+
+/// The input checks of [`dlqe`], in argument order.
+fn check_data(
+    a: MatRef<'_, f64>,
+    g: Option<MatRef<'_, f64>>,
+    c: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n: Option<MatRef<'_, f64>>,
+) -> Result<(), EstimationError> {
     let nx = check::square("a", a)?;
     check::finite("a", a)?;
     let nw = match g {
@@ -142,46 +251,105 @@ pub fn dlqe(
         check::shape("n", n, nw, p, "columns of g x outputs of c")?;
         check::finite("n", n)?;
     }
+    Ok(())
+}
 
-    // Dual DARE data. The transposes are views (the DARE copies its inputs); an identity
-    // g (the paper's eq. 15) gives G Q G' = Q exactly, without the two products.
-    let at = a.transpose();
-    let ct = c.transpose();
-    // A q that symmetrizing would not change is passed as it is.
-    let gqg = match g {
-        Some(g) if !is_identity(g) => Some(g * q * g.transpose()),
-        _ if !symmetrize_keeps(q) => Some(q.to_owned()),
-        _ => None,
-    };
-    let gqg = match gqg {
-        Some(mut m) => {
-            lqg_linalg::symmetrize(m.as_mut())?;
-            Some(m)
-        }
-        None => None,
-    };
-    let gn = n.map(|n| match g {
-        Some(g) => g * n,
-        None => n.to_owned(),
-    });
-    let sol = dare(
-        at,
-        ct,
-        gqg.as_ref().map_or(q, |m| m.as_ref()),
-        r,
-        gn.as_ref().map(|m| m.as_ref()),
-        &DareParams::default(),
-    )
-    .map_err(translate)?;
+/// The weights of the dual DARE $(A^T, C^T, G Q G^T, R, G N)$ that have to be formed:
+/// `None` where the caller's own matrix serves as it is.
+struct DualWeights {
+    /// $G Q G^T$, symmetrized; `None` for an identity `g` (the paper's eq. 15), which
+    /// gives $Q$ exactly without the two products, and a `q` that symmetrizing would not
+    /// change.
+    gqg: Option<Mat<f64>>,
+    /// $G N$; `None` without `n` or without `g` (then $N$ itself).
+    gn: Option<Mat<f64>>,
+}
 
-    // Gains from P.
-    let pm = sol.x;
-    let pct = &pm * c.transpose(); // n x p
-    let mut s = c * &pct;
-    s += r;
-    lqg_linalg::symmetrize(s.as_mut())?;
-    // One scratch vector: S column-major, its Cholesky factor, and a row of the divisions.
-    let mut scratch = vec![0.0; 2 * p * p + p];
+impl DualWeights {
+    fn new(
+        g: Option<MatRef<'_, f64>>,
+        q: MatRef<'_, f64>,
+        n: Option<MatRef<'_, f64>>,
+    ) -> Result<Self, EstimationError> {
+        let gqg = match g {
+            Some(g) if !is_identity(g) => Some(g * q * g.transpose()),
+            _ if !symmetrize_keeps(q) => Some(q.to_owned()),
+            _ => None,
+        };
+        let gqg = match gqg {
+            Some(mut m) => {
+                lqg_linalg::symmetrize(m.as_mut())?;
+                Some(m)
+            }
+            None => None,
+        };
+        let gn = match (g, n) {
+            (Some(g), Some(n)) => Some(g * n),
+            _ => None,
+        };
+        Ok(Self { gqg, gn })
+    }
+
+    /// The dual DARE's state weight.
+    fn q<'a>(&'a self, q: MatRef<'a, f64>) -> MatRef<'a, f64> {
+        self.gqg.as_ref().map_or(q, |m| m.as_ref())
+    }
+
+    /// The dual DARE's cross weight.
+    fn s<'a>(&'a self, n: Option<MatRef<'a, f64>>) -> Option<MatRef<'a, f64>> {
+        self.gn.as_ref().map(|m| m.as_ref()).or(n)
+    }
+}
+
+/// Largest number of outputs whose Cholesky scratch [`gains`] keeps on the stack.
+const STACK_OUTPUTS: usize = 8;
+
+/// The gains, covariances and innovation covariance of `out` from its a priori covariance
+/// $P$, into `out`'s storage: $S = C P C^T + R$ (factored by Cholesky),
+/// $M = P C^T S^{-1}$, $Z = P - M (P C^T)^T$ (symmetrized), $L = A M + G N S^{-1}$ (`gn`:
+/// $G N$). $P C^T$ lives in the predictor gain's storage until $L$ replaces it.
+fn gains(
+    a: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    gn: Option<MatRef<'_, f64>>,
+    out: &mut Dlqe,
+) -> Result<(), EstimationError> {
+    let (nx, p) = (a.nrows(), c.nrows());
+    let par = get_global_parallelism();
+    let pm = out.a_priori_covariance.as_ref();
+    fit(&mut out.predictor_gain, nx, p);
+    matmul(
+        out.predictor_gain.as_mut(),
+        Accum::Replace,
+        pm,
+        c.transpose(),
+        1.0,
+        par,
+    );
+    let pct = out.predictor_gain.as_ref();
+    fit(&mut out.innovation_covariance, p, p);
+    matmul(
+        out.innovation_covariance.as_mut(),
+        Accum::Replace,
+        c,
+        pct,
+        1.0,
+        par,
+    );
+    out.innovation_covariance += r;
+    lqg_linalg::symmetrize(out.innovation_covariance.as_mut())?;
+    let s = out.innovation_covariance.as_ref();
+    // One scratch slice: S column-major, its Cholesky factor, and a row of the divisions.
+    let len = 2 * p * p + p;
+    let mut stack = [0.0; 2 * STACK_OUTPUTS * STACK_OUTPUTS + STACK_OUTPUTS];
+    let mut heap = Vec::new();
+    let scratch = if p <= STACK_OUTPUTS {
+        &mut stack[..len]
+    } else {
+        heap.resize(len, 0.0);
+        &mut heap[..]
+    };
     let (sv, rest) = scratch.split_at_mut(p * p);
     let (l_chol, w) = rest.split_at_mut(p * p);
     for (k, x) in sv.iter_mut().enumerate() {
@@ -190,52 +358,77 @@ pub fn dlqe(
     if cholesky(l_chol, sv, p).is_err() {
         return Err(EstimationError::NotPositiveDefinite {
             name: "c p c' + r",
-            min_eigenvalue: lqg_linalg::eigenvalues(s.as_ref()).map_or(f64::NAN, |e| {
+            min_eigenvalue: lqg_linalg::eigenvalues(s).map_or(f64::NAN, |e| {
                 e.iter().map(|z| z.re).fold(f64::INFINITY, f64::min)
             }),
         });
     }
-    // Right division X S^{-1} row by row: S x_i' = X_i' (S symmetric).
-    let mut right_divide = |x: &Mat<f64>| -> Mat<f64> {
-        let mut out = Mat::<f64>::zeros(x.nrows(), p);
-        for i in 0..x.nrows() {
-            for j in 0..p {
-                w[j] = x[(i, j)];
-            }
-            forward_solve(l_chol, w, p);
-            backward_solve_t(l_chol, w, p);
-            for j in 0..p {
-                out[(i, j)] = w[j];
-            }
-        }
-        out
-    };
-    let filter_gain = right_divide(&pct);
-    let mut predictor_gain = a * &filter_gain;
-    if let Some(gn) = &gn {
-        predictor_gain += right_divide(gn);
-    }
+    fit(&mut out.filter_gain, nx, p);
+    right_divide(pct, l_chol, w, out.filter_gain.as_mut(), Accum::Replace);
     // Z = P - M (P C')', the difference formed in the product's storage.
-    let mut z = &filter_gain * pct.transpose();
+    fit(&mut out.a_posteriori_covariance, nx, nx);
+    matmul(
+        out.a_posteriori_covariance.as_mut(),
+        Accum::Replace,
+        out.filter_gain.as_ref(),
+        pct.transpose(),
+        1.0,
+        par,
+    );
+    let z = &mut out.a_posteriori_covariance;
     for j in 0..nx {
         for i in 0..nx {
             z[(i, j)] = pm[(i, j)] - z[(i, j)];
         }
     }
     lqg_linalg::symmetrize(z.as_mut())?;
-
-    Ok(Dlqe {
-        filter_gain,
-        predictor_gain,
-        a_priori_covariance: pm,
-        a_posteriori_covariance: z,
-        innovation_covariance: s,
-        estimator_eigenvalues: sol.closed_loop_eigenvalues,
-        riccati_residual: sol.residual,
-    })
+    // L = A M (+ G N S^{-1}), over P C', which is no longer needed.
+    matmul(
+        out.predictor_gain.as_mut(),
+        Accum::Replace,
+        a,
+        out.filter_gain.as_ref(),
+        1.0,
+        par,
+    );
+    if let Some(gn) = gn {
+        right_divide(gn, l_chol, w, out.predictor_gain.as_mut(), Accum::Add);
+    }
+    Ok(())
 }
 
-/// Translates the control-side diagnosis of the dual DARE into filtering terms.
+/// `out = x S^{-1}` (or `out += x S^{-1}` with [`Accum::Add`]) row by row, $S = L L^T$
+/// symmetric: $S y_i^T = x_i^T$; `w` holds a row.
+fn right_divide(
+    x: MatRef<'_, f64>,
+    l_chol: &[f64],
+    w: &mut [f64],
+    mut out: MatMut<'_, f64>,
+    accum: Accum,
+) {
+    let p = w.len();
+    for i in 0..x.nrows() {
+        for (j, wj) in w.iter_mut().enumerate() {
+            *wj = x[(i, j)];
+        }
+        forward_solve(l_chol, w, p);
+        backward_solve_t(l_chol, w, p);
+        for (j, wj) in w.iter().enumerate() {
+            match accum {
+                Accum::Replace => out[(i, j)] = *wj,
+                Accum::Add => out[(i, j)] += *wj,
+            }
+        }
+    }
+}
+
+/// Gives `m` the shape `rows x cols`, keeping its storage when the shape already fits.
+fn fit(m: &mut Mat<f64>, rows: usize, cols: usize) {
+    if m.nrows() != rows || m.ncols() != cols {
+        m.resize_with(rows, cols, |_, _| 0.0);
+    }
+}
+
 /// Whether `g` is the identity matrix, exactly.
 fn is_identity(g: MatRef<'_, f64>) -> bool {
     g.nrows() == g.ncols()
@@ -254,6 +447,7 @@ fn symmetrize_keeps(a: MatRef<'_, f64>) -> bool {
     })
 }
 
+/// Translates the control-side diagnosis of the dual DARE into filtering terms.
 fn translate(e: LinalgError) -> EstimationError {
     match e {
         LinalgError::NoStabilizingSolution {

@@ -5,7 +5,8 @@
 //!   Riccati equation and the gains of [`Dlqe`]: the filter gain $M = P C^T (C P C^T + R)^{-1}$
 //!   that the paper prints as eq. (17) (MATLAB's `M`) and the predictor gain $L = A M$
 //!   (python-control's `L`), under explicit names. [`Dlqe`] tabulates which tool calls
-//!   what.
+//!   what. [`dlqe_into`] designs into an earlier design's storage (no allocation up to
+//!   order 8).
 //! - [`FilteringObserver`]: paper eqs. (12)-(13),
 //!   $\hat x(k) = \bar x(k) + M(y(k) - C \bar x(k))$, $\bar x(k+1) = F \hat x(k) + G u(k)$.
 //! - [`PredictiveObserver`]: $\hat x(k+1) = F \hat x(k) + G u(k) + L(y(k) - C \hat x(k))$,
@@ -67,7 +68,7 @@ mod kalman;
 mod observer;
 mod predictive;
 
-pub use dlqe::{Dlqe, dlqe};
+pub use dlqe::{Dlqe, dlqe, dlqe_into};
 pub use error::EstimationError;
 pub use filtering::FilteringObserver;
 pub use kalman::{KalmanFilter, KalmanModel};

@@ -1,11 +1,16 @@
 //! Shared helpers: the paper's discrete model and references from
 //! `crates/linalg/tests/fixtures/paper_design.json` (written by
-//! `scripts/oracles/paper_design.py`).
+//! `scripts/oracles/paper_design.py`), and a thread-local allocation counter.
 #![allow(dead_code)]
 
 use faer::Mat;
 use lqg_linalg::{DareParams, dare};
 use serde_json::Value;
+
+#[path = "../../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+
+pub use counting_alloc::{CountingAlloc, allocations};
 
 /// `cases[0]` of the paper fixture.
 pub fn paper_case() -> Value {

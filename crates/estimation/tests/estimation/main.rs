@@ -2,7 +2,11 @@
 
 mod common;
 mod dlqe_fixture;
+mod dlqe_into;
 mod errors;
 mod kalman;
 mod kernels;
 mod observers;
+
+#[global_allocator]
+static ALLOC: common::CountingAlloc = common::CountingAlloc;

@@ -1,0 +1,169 @@
+//! `dlqe_into`: the bits of `dlqe` into an earlier design's storage, without allocating at
+//! the paper's order.
+
+use crate::common::{allocations, paper};
+use faer::{Mat, mat};
+use lqg_estimation::{EstimationError, dlqe, dlqe_into};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// Over a sweep of measurement-noise levels on the paper's model (`g` the identity, as in
+/// eq. 15, and absent): the same design as `dlqe`, field by field and bit for bit, and no
+/// allocation once `out` has the shapes.
+#[test]
+fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
+    let p = paper();
+    let i4 = Mat::<f64>::identity(4, 4);
+    let before = allocations();
+    let mut out = dlqe(
+        p.f.as_ref(),
+        None,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        p.rw.as_ref(),
+        None,
+    )
+    .unwrap();
+    // The counter sees the allocations of dlqe's results.
+    assert!(allocations() - before >= 5);
+    for g in [None, Some(i4.as_ref())] {
+        for level in [1e-4, 1e-2, 1.0, 1e2] {
+            let r = Mat::<f64>::identity(2, 2) * level;
+            let before = allocations();
+            dlqe_into(
+                p.f.as_ref(),
+                g,
+                p.c.as_ref(),
+                p.qv.as_ref(),
+                r.as_ref(),
+                None,
+                &mut out,
+            )
+            .unwrap();
+            assert_eq!(allocations() - before, 0, "r = {level} I");
+            let fresh = dlqe(
+                p.f.as_ref(),
+                g,
+                p.c.as_ref(),
+                p.qv.as_ref(),
+                r.as_ref(),
+                None,
+            );
+            assert_eq!(out, fresh.unwrap(), "r = {level} I");
+        }
+    }
+}
+
+/// Other shapes (one output, then a random model of order 12 on the general Riccati path),
+/// a non-identity `g`, a cross covariance `n` with and without `g`: the bits of `dlqe`,
+/// with `out` resized as needed.
+#[test]
+fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
+    let p = paper();
+    let mut out = dlqe(
+        p.f.as_ref(),
+        None,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        p.rw.as_ref(),
+        None,
+    )
+    .unwrap();
+    let c1 = p.c.subrows(1, 1).to_owned();
+    let r1 = mat![[0.01]];
+    dlqe_into(
+        p.f.as_ref(),
+        None,
+        c1.as_ref(),
+        p.qv.as_ref(),
+        r1.as_ref(),
+        None,
+        &mut out,
+    )
+    .unwrap();
+    let fresh = dlqe(
+        p.f.as_ref(),
+        None,
+        c1.as_ref(),
+        p.qv.as_ref(),
+        r1.as_ref(),
+        None,
+    );
+    assert_eq!(out, fresh.unwrap());
+
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(21);
+    let (n, nw, ny) = (12, 5, 3);
+    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-0.45..0.45));
+    let g = Mat::from_fn(n, nw, |_, _| rng.random_range(-1.0..1.0));
+    let c = Mat::from_fn(ny, n, |_, _| rng.random_range(-1.0..1.0));
+    let q = Mat::<f64>::identity(nw, nw);
+    let r = Mat::<f64>::identity(ny, ny) * 0.1;
+    let cross = Mat::from_fn(nw, ny, |_, _| rng.random_range(-0.05..0.05));
+    let cross_n = Mat::from_fn(n, ny, |_, _| rng.random_range(-0.05..0.05));
+    let qn = Mat::<f64>::identity(n, n);
+    let cases = [
+        (Some(g.as_ref()), q.as_ref(), None),
+        (Some(g.as_ref()), q.as_ref(), Some(cross.as_ref())),
+        (None, qn.as_ref(), Some(cross_n.as_ref())),
+    ];
+    for (k, (gk, qk, nk)) in cases.into_iter().enumerate() {
+        dlqe_into(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk, &mut out).unwrap();
+        let fresh = dlqe(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk).unwrap();
+        assert_eq!(out, fresh, "case {k}");
+    }
+}
+
+/// Errors are those of `dlqe`, and the storage serves again afterwards.
+#[test]
+fn dlqe_into_reports_the_errors_of_dlqe_and_recovers() {
+    let p = paper();
+    let design = |r: &Mat<f64>| {
+        dlqe(
+            p.f.as_ref(),
+            None,
+            p.c.as_ref(),
+            p.qv.as_ref(),
+            r.as_ref(),
+            None,
+        )
+    };
+    let mut out = design(&p.rw).unwrap();
+    // An unstable mode the output does not see.
+    let (au, cu) = (mat![[1.2, 0.0], [0.0, 0.5]], mat![[0.0, 1.0]]);
+    let (qu, ru) = (Mat::<f64>::identity(2, 2), mat![[1.0]]);
+    let e = dlqe_into(
+        au.as_ref(),
+        None,
+        cu.as_ref(),
+        qu.as_ref(),
+        ru.as_ref(),
+        None,
+        &mut out,
+    );
+    assert!(
+        matches!(e, Err(EstimationError::NotDetectable { .. })),
+        "{e:?}"
+    );
+    dlqe_into(
+        p.f.as_ref(),
+        None,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        p.rw.as_ref(),
+        None,
+        &mut out,
+    )
+    .unwrap();
+    assert_eq!(out, design(&p.rw).unwrap());
+    // Bad input names the argument as dlqe does (r of the wrong shape).
+    let e = dlqe_into(
+        p.f.as_ref(),
+        None,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        p.qv.as_ref(),
+        None,
+        &mut out,
+    );
+    assert_eq!(e.unwrap_err(), design(&p.qv).unwrap_err());
+}

@@ -69,15 +69,13 @@ pub enum ControlError {
     /// No feedback stabilizes `(a, b)`: a mode on or outside the unit circle is not
     /// reachable through `b` (the PBH diagnosis of [`lqg_linalg::dare`]).
     #[error(
-        "(a, b) is not stabilizable: mode at eigenvalue {re} {sign} {im_abs}i (modulus {modulus}) {reason}",
+        "(a, b) is not stabilizable: mode at eigenvalue {re} {sign} {im_abs}i (modulus {modulus}) is not reachable through b",
         re = eigenvalue.re, sign = if eigenvalue.im < 0.0 { '-' } else { '+' },
         im_abs = eigenvalue.im.abs(), modulus = eigenvalue.norm()
     )]
     NotStabilizable {
         /// The unreachable eigenvalue of `a`.
         eigenvalue: c64,
-        /// Why, in the words of [`LinalgError::NoStabilizingSolution`].
-        reason: &'static str,
     },
     /// The servo equations $[F - I, G; C_r, D_r][x; u] = [0; r]$ have no exact solution
     /// for the requested reference (or, for a [`ServoMap`](crate::ServoMap), for some
@@ -105,10 +103,7 @@ pub(crate) fn from_dare(e: LinalgError) -> ControlError {
         LinalgError::NoStabilizingSolution {
             eigenvalue,
             reason: Obstruction::Unreachable,
-        } => ControlError::NotStabilizable {
-            eigenvalue,
-            reason: "is not reachable through b",
-        },
+        } => ControlError::NotStabilizable { eigenvalue },
         other => ControlError::Linalg(other),
     }
 }

@@ -235,12 +235,11 @@ fn not_stabilizable() {
     )
     .unwrap_err();
     match &err {
-        ControlError::NotStabilizable { eigenvalue, reason } => {
+        ControlError::NotStabilizable { eigenvalue } => {
             assert!(
                 (eigenvalue - c64::new(1.2, 0.0)).norm() < 1e-12,
                 "{eigenvalue:?}"
             );
-            assert_eq!(*reason, "is not reachable through b");
         }
         other => panic!("{other:?}"),
     }

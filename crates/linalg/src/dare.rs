@@ -43,6 +43,54 @@ pub struct DareParams {
     pub stability_margin: f64,
 }
 
+impl DareParams {
+    /// [`LinalgError::InvalidParameter`] for the first field out of its range: the
+    /// tolerances `refine_above`, `refine_uncompensated_above` must not be NaN,
+    /// `residual_tolerance` must be finite and nonnegative, and `stability_margin` finite
+    /// in `[0, 1)` (a negative margin would accept closed-loop eigenvalues outside the unit
+    /// circle; a NaN one would reject every solution). [`dare`] and [`dare_into`] call it
+    /// first.
+    ///
+    /// ```
+    /// use lqg_linalg::{DareParams, LinalgError};
+    ///
+    /// let loose = DareParams { stability_margin: -0.1, ..DareParams::default() };
+    /// assert!(matches!(loose.check(), Err(LinalgError::InvalidParameter { name: "stability_margin", .. })));
+    /// assert!(DareParams::default().check().is_ok());
+    /// ```
+    pub fn check(&self) -> Result<(), LinalgError> {
+        let invalid = |name, value, expected| {
+            Err(LinalgError::InvalidParameter {
+                name,
+                value,
+                expected,
+            })
+        };
+        for (name, value) in [
+            ("refine_above", self.refine_above),
+            (
+                "refine_uncompensated_above",
+                self.refine_uncompensated_above,
+            ),
+        ] {
+            if value.is_nan() {
+                return invalid(name, value, "a number");
+            }
+        }
+        if !(self.residual_tolerance.is_finite() && self.residual_tolerance >= 0.0) {
+            return invalid(
+                "residual_tolerance",
+                self.residual_tolerance,
+                "a finite number >= 0",
+            );
+        }
+        if !(self.stability_margin >= 0.0 && self.stability_margin < 1.0) {
+            return invalid("stability_margin", self.stability_margin, "in [0, 1)");
+        }
+        Ok(())
+    }
+}
+
 impl Default for DareParams {
     fn default() -> Self {
         Self {
@@ -139,6 +187,8 @@ pub struct DareCondition {
 /// Kalman gain of `dlqe` are built on it (crates `lqg-control`, `lqg-estimation`).
 ///
 /// # Errors
+/// - [`LinalgError::InvalidParameter`]: a field of `params` out of its range (see
+///   [`DareParams::check`]), reported before the matrices are looked at;
 /// - [`LinalgError::Empty`], [`LinalgError::Dimension`]: shapes (`a` square, `b` with the
 ///   rows of `a`, `q` like `a`, `r` `m x m`, `s` like `b`);
 /// - [`LinalgError::NonFinite`]: a NaN or infinite entry;
@@ -148,7 +198,9 @@ pub struct DareCondition {
 ///   gain);
 /// - [`LinalgError::NoStabilizingSolution`]: a mode on or outside the unit circle that no
 ///   feedback moves inside (not reachable through `b`, or on the unit circle and unseen by
-///   `q`), named by its eigenvalue;
+///   `q`), named by its eigenvalue; or, when neither test blames a mode, the computed
+///   closed loop's eigenvalue of modulus at least `1 - stability_margin`
+///   ([`Obstruction::ClosedLoop`](crate::Obstruction::ClosedLoop));
 /// - [`LinalgError::NoConvergence`]: the relative residual stayed above
 ///   [`DareParams::residual_tolerance`];
 /// - [`LinalgError::Singular`]: `i + g h` singular in the doubling (possible only for
@@ -198,6 +250,7 @@ pub fn dare(
     s: Option<MatRef<'_, f64>>,
     params: &DareParams,
 ) -> Result<DareSolution, LinalgError> {
+    params.check()?;
     // Orders up to 8: the same algorithm on stack arrays; `None` falls through to here.
     if let Some(solution) = crate::small::dare::dare(a, b, q, r, s, params) {
         return Ok(solution);
@@ -244,6 +297,7 @@ pub fn dare_into(
     params: &DareParams,
     out: &mut DareSolution,
 ) -> Result<(), LinalgError> {
+    params.check()?;
     if crate::small::dare::solve_into(a, b, q, r, s, params, out).is_some() {
         return Ok(());
     }
@@ -1571,6 +1625,157 @@ mod tests {
                 );
             }
             other => panic!("expected NoStabilizingSolution, got {other:?}"),
+        }
+    }
+
+    /// A wide stability margin that the stable closed loop does not meet: no mode of `a`
+    /// is to blame, so the obstruction is the computed closed loop, whose eigenvalue the
+    /// error names; on the fixed-size path and on the general one (`compensated_up_to =
+    /// 0` sends order 1 there).
+    #[test]
+    fn closed_loop_obstruction_names_the_closed_loop_eigenvalue() {
+        // a = 0.9, b = 1, q = 1e-6, r = 1: x^2 + (r (1 - a^2) - q) x - q r = 0, and the
+        // closed loop a r / (r + x) is just below 0.9.
+        let (a, q, r) = (0.9_f64, 1e-6_f64, 1.0_f64);
+        let lin = r * (1.0 - a * a) - q;
+        let x = 2.0 * q * r / (lin + (lin * lin + 4.0 * q * r).sqrt());
+        let closed = a * r / (r + x);
+        for compensated_up_to in [8, 0] {
+            let params = DareParams {
+                stability_margin: 0.5,
+                compensated_up_to,
+                ..DareParams::default()
+            };
+            let e = dare(
+                mat![[a]].as_ref(),
+                mat![[1.0]].as_ref(),
+                mat![[q]].as_ref(),
+                mat![[r]].as_ref(),
+                None,
+                &params,
+            );
+            match e {
+                Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
+                    assert_eq!(reason, Obstruction::ClosedLoop);
+                    assert!((eigenvalue.re - closed).abs() < 1e-14, "{eigenvalue}");
+                    assert_eq!(eigenvalue.im, 0.0);
+                    let msg = err.to_string();
+                    assert!(msg.contains("eigenvalue 0.89999"), "{msg}");
+                    assert!(
+                        msg.ends_with("at modulus 1 - stability_margin or above"),
+                        "{msg}"
+                    );
+                }
+                other => panic!("expected NoStabilizingSolution, got {other:?}"),
+            }
+            // The default margin accepts the same closed loop.
+            let params = DareParams {
+                compensated_up_to,
+                ..DareParams::default()
+            };
+            let sol = dare(
+                mat![[a]].as_ref(),
+                mat![[1.0]].as_ref(),
+                mat![[q]].as_ref(),
+                mat![[r]].as_ref(),
+                None,
+                &params,
+            )
+            .unwrap();
+            assert!((sol.closed_loop_eigenvalues[0].re - closed).abs() < 1e-14);
+        }
+    }
+
+    /// Parameters out of range are refused, naming the field, by `dare` and `dare_into`
+    /// alike, before any matrix is looked at (here `a` is not even square); the ends of
+    /// the ranges are accepted.
+    #[test]
+    fn parameters_out_of_range_are_refused() {
+        let base = DareParams::default();
+        let bad = [
+            (
+                DareParams {
+                    stability_margin: -0.1,
+                    ..base.clone()
+                },
+                "params.stability_margin: -0.1 is not in [0, 1)",
+            ),
+            (
+                DareParams {
+                    stability_margin: 1.0,
+                    ..base.clone()
+                },
+                "params.stability_margin: 1 is not in [0, 1)",
+            ),
+            (
+                DareParams {
+                    stability_margin: f64::NAN,
+                    ..base.clone()
+                },
+                "params.stability_margin: NaN is not in [0, 1)",
+            ),
+            (
+                DareParams {
+                    residual_tolerance: -1e-9,
+                    ..base.clone()
+                },
+                "params.residual_tolerance: -0.000000001 is not a finite number >= 0",
+            ),
+            (
+                DareParams {
+                    residual_tolerance: f64::INFINITY,
+                    ..base.clone()
+                },
+                "params.residual_tolerance: inf is not a finite number >= 0",
+            ),
+            (
+                DareParams {
+                    refine_above: f64::NAN,
+                    ..base.clone()
+                },
+                "params.refine_above: NaN is not a number",
+            ),
+            (
+                DareParams {
+                    refine_uncompensated_above: f64::NAN,
+                    ..base.clone()
+                },
+                "params.refine_uncompensated_above: NaN is not a number",
+            ),
+        ];
+        let (a, b, q, r) = (mat![[1.0, 2.0]], mat![[1.0]], mat![[1.0]], mat![[1.0]]);
+        let mut out = solve(mat![[0.5]], mat![[1.0]], mat![[1.0]], mat![[1.0]]).unwrap();
+        for (params, msg) in &bad {
+            let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, params);
+            let e = e.unwrap_err();
+            assert!(matches!(e, LinalgError::InvalidParameter { .. }), "{e:?}");
+            assert_eq!(e.to_string(), *msg);
+            let e_into = dare_into(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                params,
+                &mut out,
+            );
+            // Compared as messages: a NaN value is not equal to itself.
+            assert_eq!(e_into.unwrap_err().to_string(), *msg);
+        }
+        for params in [
+            DareParams {
+                stability_margin: 0.0,
+                residual_tolerance: 0.0,
+                ..base.clone()
+            },
+            DareParams {
+                stability_margin: 0.999,
+                refine_above: f64::INFINITY,
+                refine_uncompensated_above: -1.0,
+                ..base
+            },
+        ] {
+            assert_eq!(params.check(), Ok(()));
         }
     }
 

@@ -79,6 +79,18 @@ pub enum LinalgError {
         /// The eigenvalue of largest modulus.
         eigenvalue: c64,
     },
+    /// A solver parameter is outside its range, e.g. a negative
+    /// [`DareParams::stability_margin`](crate::DareParams::stability_margin), which would
+    /// let the solver accept a closed loop that is not stable.
+    #[error("params.{name}: {value} is not {expected}")]
+    InvalidParameter {
+        /// The field of the parameter struct.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must lie in, in words.
+        expected: &'static str,
+    },
     /// The Riccati equation has no stabilizing solution.
     #[error(
         "no stabilizing solution: the mode at eigenvalue {re} {sign} {im_abs}i (modulus {modulus}) {reason}",
@@ -87,7 +99,8 @@ pub enum LinalgError {
     )]
     NoStabilizingSolution {
         /// The eigenvalue (of `a`, or of the closed loop when no mode of `a` is to blame)
-        /// on or outside the unit circle that cannot be moved inside it.
+        /// on or outside the unit circle that cannot be moved inside it (for
+        /// [`Obstruction::ClosedLoop`]: of modulus at least `1 - stability_margin`).
         eigenvalue: c64,
         /// Why the mode cannot be moved inside the unit circle (displayed as words).
         reason: Obstruction,
@@ -126,9 +139,11 @@ pub enum Obstruction {
     /// The mode lies on the unit circle and is not seen by the cost `q`: the symplectic
     /// pencil has an eigenvalue on the unit circle, and the closed loop keeps it there.
     UnobservedOnUnitCircle,
-    /// Neither test blames a mode of `a`: the eigenvalue is the computed closed loop's, on
-    /// or outside the unit circle (the problem is at the edge of stabilizability, beyond
-    /// what the tests resolve in floating point).
+    /// Neither test blames a mode of `a`: the eigenvalue is the computed closed loop's, of
+    /// modulus at least `1 - stability_margin` (with the default margin: on or outside the
+    /// unit circle, a problem at the edge of stabilizability, beyond what the tests
+    /// resolve in floating point; with a wide margin, a closed loop that is stable but
+    /// slower than the margin asks).
     ClosedLoop,
 }
 
@@ -137,7 +152,9 @@ impl std::fmt::Display for Obstruction {
         f.write_str(match self {
             Self::Unreachable => "is not reachable through b: (a, b) is not stabilizable",
             Self::UnobservedOnUnitCircle => "lies on the unit circle and is not seen by the cost q",
-            Self::ClosedLoop => "stays on or outside the unit circle in the computed closed loop",
+            Self::ClosedLoop => {
+                "stays in the computed closed loop at modulus 1 - stability_margin or above"
+            }
         })
     }
 }

@@ -34,7 +34,7 @@ pub const TARGETS: &[BenchTarget] = &[
     BenchTarget {
         package: "lqg-estimation",
         bench: "estimation",
-        filter: r"^(dlqe/paper|dare/paper_filter|filtering_observer_step/paper|kalman_step/paper)$",
+        filter: r"^(dlqe/paper|dlqe_into/paper|dare/paper_filter|filtering_observer_step/paper|kalman_step/paper)$",
     },
     BenchTarget {
         package: "lqg-control",

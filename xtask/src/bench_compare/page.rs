@@ -193,6 +193,7 @@ fn our_ids(r: &Results) -> Vec<String> {
         "dare_into/paper",
         "dare/paper_filter",
         "dlqe/paper",
+        "dlqe_into/paper",
         "dlqr/paper",
         "lqg_step/paper",
         "filtering_observer_step/paper",

@@ -35,6 +35,7 @@ pub const PLAN: &[(&str, usize, usize, Option<usize>)] = &[
     ("dare/paper", 20, 120, None),
     ("dare_into/paper", 20, 120, None),
     ("dlqe/paper", 20, 120, None),
+    ("dlqe_into/paper", 20, 120, None),
     ("dlqr/paper", 20, 120, None),
     ("dare/random_n16", 2, 12, None),
     ("dare/random_n64", 1, 2, None),

@@ -288,7 +288,7 @@ impl Results {
                 flops::expm(self.info_usize(id, "n")?, d, s as u32)
             }
             "dare/paper" | "dare_into/paper" | "dlqr/paper" => dare_of(id),
-            "dlqe/paper" => Some(flops::dlqe(
+            "dlqe/paper" | "dlqe_into/paper" => Some(flops::dlqe(
                 self.info_usize(id, "n")?,
                 self.info_usize(id, "m")?,
                 self.info_usize(id, "iterations")?,

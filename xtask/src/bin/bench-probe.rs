@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use faer::{Accum, Mat, Par};
 use lqg_control::{Lqg, ServoMap, dlqr};
-use lqg_estimation::{FilteringObserver, dlqe};
+use lqg_estimation::{Dlqe, FilteringObserver, dlqe, dlqe_into};
 use lqg_linalg::{DareParams, DareSolution, dare, dare_into, expm, expm_into, expm_with_info};
 use lqg_plant::{ContinuousStateSpace, Discretization, c2d};
 use lqg_sim::{MonteCarloOptions, Scenario, Signal, Simulation, Trajectory, Workspace};
@@ -78,6 +78,7 @@ const IDS: &[&str] = &[
     "dare/random_n64",
     "dare/random_n256",
     "dlqe/paper",
+    "dlqe_into/paper",
     "dlqr/paper",
     "lqg_step/paper",
     "sim/paper_servo_100",
@@ -100,6 +101,8 @@ enum Case {
     /// The problem and the storage `dare_into` writes into (an earlier solution).
     DareInto(Dare, Box<DareSolution>),
     Dlqe(Dare, Mat<f64>),
+    /// The problem, `G` and the storage `dlqe_into` writes into (an earlier design).
+    DlqeInto(Dare, Mat<f64>, Box<Dlqe>),
     Dlqr(Dare),
     Step(Box<Lqg<FilteringObserver>>, Vec<f64>, Vec<f64>),
     Sim(Box<(Simulation, Workspace, Trajectory)>, u64),
@@ -153,6 +156,32 @@ fn controller(
     Lqg::new(observer, pf::try_mat(v, "controller/l")?.as_ref(), servo).map_err(|e| e.to_string())
 }
 
+/// The paper's Kalman design data as `dlqe/paper` takes it: (F, C, Q, R) in the fields of
+/// a [`Dare`] (`b` holds C), and G.
+fn paper_dlqe(paper: &Value) -> Result<(Dare, Mat<f64>), String> {
+    Ok((
+        Dare {
+            a: pf::try_mat(paper, "discrete/f")?,
+            b: pf::try_mat(paper, "discrete/c")?,
+            q: pf::try_mat(paper, "kalman/q")?,
+            r: pf::try_mat(paper, "kalman/r")?,
+        },
+        pf::try_mat(paper, "kalman/g")?,
+    ))
+}
+
+/// `dlqe` on the data of [`paper_dlqe`].
+fn design(d: &Dare, g: &Mat<f64>) -> Result<Dlqe, lqg_estimation::EstimationError> {
+    dlqe(
+        d.a.as_ref(),
+        Some(g.as_ref()),
+        d.b.as_ref(),
+        d.q.as_ref(),
+        d.r.as_ref(),
+        None,
+    )
+}
+
 impl Case {
     fn new(id: &str, mc_runs: Option<usize>) -> Result<Self, String> {
         let paper = pf::try_load("paper")?;
@@ -186,15 +215,15 @@ impl Case {
                 Case::DareInto(d, Box::new(out))
             }
             "dlqr/paper" => Case::Dlqr(paper_dare(&paper)),
-            "dlqe/paper" => Case::Dlqe(
-                Dare {
-                    a: pf::try_mat(&paper, "discrete/f")?,
-                    b: pf::try_mat(&paper, "discrete/c")?,
-                    q: pf::try_mat(&paper, "kalman/q")?,
-                    r: pf::try_mat(&paper, "kalman/r")?,
-                },
-                pf::try_mat(&paper, "kalman/g")?,
-            ),
+            "dlqe/paper" => {
+                let (d, g) = paper_dlqe(&paper)?;
+                Case::Dlqe(d, g)
+            }
+            "dlqe_into/paper" => {
+                let (d, g) = paper_dlqe(&paper)?;
+                let out = design(&d, &g).map_err(|e| e.to_string())?;
+                Case::DlqeInto(d, g, Box::new(out))
+            }
             "lqg_step/paper" => Case::Step(
                 Box::new(controller(
                     &paper,
@@ -301,17 +330,21 @@ impl Case {
                 );
             }
             Case::Dlqe(d, g) => {
-                black_box(
-                    dlqe(
-                        black_box(d.a.as_ref()),
-                        Some(g.as_ref()),
-                        d.b.as_ref(),
-                        d.q.as_ref(),
-                        d.r.as_ref(),
-                        None,
-                    )
-                    .unwrap(),
-                );
+                black_box(design(black_box(d), g).unwrap());
+            }
+            Case::DlqeInto(d, g, out) => {
+                let d = black_box(&*d);
+                dlqe_into(
+                    d.a.as_ref(),
+                    Some(g.as_ref()),
+                    d.b.as_ref(),
+                    d.q.as_ref(),
+                    d.r.as_ref(),
+                    None,
+                    out,
+                )
+                .unwrap();
+                black_box(&*out);
             }
             Case::Step(lqg, y, r) => {
                 black_box(lqg.step(black_box(y), black_box(r))[0]);
@@ -441,7 +474,9 @@ fn info() -> Result<Value, String> {
         q: &g * pf::try_mat(&paper, "kalman/q")? * g.transpose(),
         r: pf::try_mat(&paper, "kalman/r")?,
     };
-    out.insert("dlqe/paper".into(), dare_info(&dual)?);
+    let dual = dare_info(&dual)?;
+    out.insert("dlqe/paper".into(), dual.clone());
+    out.insert("dlqe_into/paper".into(), dual);
     for n in pf::SIZES {
         let v = dare_info(&dare_of(&pf::try_load(&format!("random_n{n}"))?))?;
         out.insert(format!("dare/random_n{n}"), v);

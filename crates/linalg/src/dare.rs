@@ -1640,21 +1640,24 @@ mod tests {
         let lin = r * (1.0 - a * a) - q;
         let x = 2.0 * q * r / (lin + (lin * lin + 4.0 * q * r).sqrt());
         let closed = a * r / (r + x);
-        for compensated_up_to in [8, 0] {
+        let run = |stability_margin, compensated_up_to| {
             let params = DareParams {
-                stability_margin: 0.5,
+                stability_margin,
                 compensated_up_to,
                 ..DareParams::default()
             };
-            let e = dare(
-                mat![[a]].as_ref(),
-                mat![[1.0]].as_ref(),
-                mat![[q]].as_ref(),
-                mat![[r]].as_ref(),
+            let (a, b, q, r) = (mat![[a]], mat![[1.0]], mat![[q]], mat![[r]]);
+            dare(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
                 None,
                 &params,
-            );
-            match e {
+            )
+        };
+        for compensated_up_to in [8, 0] {
+            match run(0.5, compensated_up_to) {
                 Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
                     assert_eq!(reason, Obstruction::ClosedLoop);
                     assert!((eigenvalue.re - closed).abs() < 1e-14, "{eigenvalue}");
@@ -1669,19 +1672,7 @@ mod tests {
                 other => panic!("expected NoStabilizingSolution, got {other:?}"),
             }
             // The default margin accepts the same closed loop.
-            let params = DareParams {
-                compensated_up_to,
-                ..DareParams::default()
-            };
-            let sol = dare(
-                mat![[a]].as_ref(),
-                mat![[1.0]].as_ref(),
-                mat![[q]].as_ref(),
-                mat![[r]].as_ref(),
-                None,
-                &params,
-            )
-            .unwrap();
+            let sol = run(DareParams::default().stability_margin, compensated_up_to).unwrap();
             assert!((sol.closed_loop_eigenvalues[0].re - closed).abs() < 1e-14);
         }
     }

@@ -1,11 +1,41 @@
 //! `dlqe_into`: the bits of `dlqe` into an earlier design's storage, without allocating at
 //! the paper's order.
 
-use crate::common::{allocations, paper};
-use faer::{Mat, mat};
-use lqg_estimation::{EstimationError, dlqe, dlqe_into};
+use crate::common::{Paper, allocations, paper};
+use faer::{Mat, MatRef, mat};
+use lqg_estimation::{Dlqe, EstimationError, dlqe, dlqe_into};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// `dlqe` on the paper's model with process-noise input `g` and measurement noise `r`.
+fn design(p: &Paper, g: Option<MatRef<'_, f64>>, r: &Mat<f64>) -> Result<Dlqe, EstimationError> {
+    dlqe(
+        p.f.as_ref(),
+        g,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        r.as_ref(),
+        None,
+    )
+}
+
+/// `dlqe_into` with the arguments of [`design`].
+fn design_into(
+    p: &Paper,
+    g: Option<MatRef<'_, f64>>,
+    r: &Mat<f64>,
+    out: &mut Dlqe,
+) -> Result<(), EstimationError> {
+    dlqe_into(
+        p.f.as_ref(),
+        g,
+        p.c.as_ref(),
+        p.qv.as_ref(),
+        r.as_ref(),
+        None,
+        out,
+    )
+}
 
 /// Over a sweep of measurement-noise levels on the paper's model (`g` the identity, as in
 /// eq. 15, and absent): the same design as `dlqe`, field by field and bit for bit, and no
@@ -15,41 +45,16 @@ fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
     let p = paper();
     let i4 = Mat::<f64>::identity(4, 4);
     let before = allocations();
-    let mut out = dlqe(
-        p.f.as_ref(),
-        None,
-        p.c.as_ref(),
-        p.qv.as_ref(),
-        p.rw.as_ref(),
-        None,
-    )
-    .unwrap();
+    let mut out = design(&p, None, &p.rw).unwrap();
     // The counter sees the allocations of dlqe's results.
     assert!(allocations() - before >= 5);
     for g in [None, Some(i4.as_ref())] {
         for level in [1e-4, 1e-2, 1.0, 1e2] {
             let r = Mat::<f64>::identity(2, 2) * level;
             let before = allocations();
-            dlqe_into(
-                p.f.as_ref(),
-                g,
-                p.c.as_ref(),
-                p.qv.as_ref(),
-                r.as_ref(),
-                None,
-                &mut out,
-            )
-            .unwrap();
+            design_into(&p, g, &r, &mut out).unwrap();
             assert_eq!(allocations() - before, 0, "r = {level} I");
-            let fresh = dlqe(
-                p.f.as_ref(),
-                g,
-                p.c.as_ref(),
-                p.qv.as_ref(),
-                r.as_ref(),
-                None,
-            );
-            assert_eq!(out, fresh.unwrap(), "r = {level} I");
+            assert_eq!(out, design(&p, g, &r).unwrap(), "r = {level} I");
         }
     }
 }
@@ -60,36 +65,14 @@ fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
 #[test]
 fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
     let p = paper();
-    let mut out = dlqe(
-        p.f.as_ref(),
-        None,
-        p.c.as_ref(),
-        p.qv.as_ref(),
-        p.rw.as_ref(),
-        None,
-    )
-    .unwrap();
-    let c1 = p.c.subrows(1, 1).to_owned();
+    let mut out = design(&p, None, &p.rw).unwrap();
+    let one_output = Paper {
+        c: p.c.subrows(1, 1).to_owned(),
+        ..paper()
+    };
     let r1 = mat![[0.01]];
-    dlqe_into(
-        p.f.as_ref(),
-        None,
-        c1.as_ref(),
-        p.qv.as_ref(),
-        r1.as_ref(),
-        None,
-        &mut out,
-    )
-    .unwrap();
-    let fresh = dlqe(
-        p.f.as_ref(),
-        None,
-        c1.as_ref(),
-        p.qv.as_ref(),
-        r1.as_ref(),
-        None,
-    );
-    assert_eq!(out, fresh.unwrap());
+    design_into(&one_output, None, &r1, &mut out).unwrap();
+    assert_eq!(out, design(&one_output, None, &r1).unwrap());
 
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(21);
     let (n, nw, ny) = (12, 5, 3);
@@ -117,53 +100,22 @@ fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
 #[test]
 fn dlqe_into_reports_the_errors_of_dlqe_and_recovers() {
     let p = paper();
-    let design = |r: &Mat<f64>| {
-        dlqe(
-            p.f.as_ref(),
-            None,
-            p.c.as_ref(),
-            p.qv.as_ref(),
-            r.as_ref(),
-            None,
-        )
-    };
-    let mut out = design(&p.rw).unwrap();
+    let mut out = design(&p, None, &p.rw).unwrap();
     // An unstable mode the output does not see.
-    let (au, cu) = (mat![[1.2, 0.0], [0.0, 0.5]], mat![[0.0, 1.0]]);
-    let (qu, ru) = (Mat::<f64>::identity(2, 2), mat![[1.0]]);
-    let e = dlqe_into(
-        au.as_ref(),
-        None,
-        cu.as_ref(),
-        qu.as_ref(),
-        ru.as_ref(),
-        None,
-        &mut out,
-    );
+    let undetectable = Paper {
+        f: mat![[1.2, 0.0], [0.0, 0.5]],
+        c: mat![[0.0, 1.0]],
+        qv: Mat::identity(2, 2),
+        ..paper()
+    };
+    let e = design_into(&undetectable, None, &mat![[1.0]], &mut out);
     assert!(
         matches!(e, Err(EstimationError::NotDetectable { .. })),
         "{e:?}"
     );
-    dlqe_into(
-        p.f.as_ref(),
-        None,
-        p.c.as_ref(),
-        p.qv.as_ref(),
-        p.rw.as_ref(),
-        None,
-        &mut out,
-    )
-    .unwrap();
-    assert_eq!(out, design(&p.rw).unwrap());
+    design_into(&p, None, &p.rw, &mut out).unwrap();
+    assert_eq!(out, design(&p, None, &p.rw).unwrap());
     // Bad input names the argument as dlqe does (r of the wrong shape).
-    let e = dlqe_into(
-        p.f.as_ref(),
-        None,
-        p.c.as_ref(),
-        p.qv.as_ref(),
-        p.qv.as_ref(),
-        None,
-        &mut out,
-    );
-    assert_eq!(e.unwrap_err(), design(&p.qv).unwrap_err());
+    let e = design_into(&p, None, &p.qv, &mut out);
+    assert_eq!(e.unwrap_err(), design(&p, None, &p.qv).unwrap_err());
 }

@@ -1778,6 +1778,12 @@ mod tests {
                 }
                 check(&upper, n, &format!("upper, n = {n}, norm = {norm}"));
                 check(&lower, n, &format!("lower, n = {n}, norm = {norm}"));
+                // Strictly upper triangular: nilpotent, so a power of |A| vanishes inside
+                // the small path's unrolled run of powers.
+                for j in 0..n {
+                    upper[j + j * n] = 0.0;
+                }
+                check(&upper, n, &format!("nilpotent, n = {n}, norm = {norm}"));
             }
         }
         assert_eq!(

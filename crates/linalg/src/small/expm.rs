@@ -2,7 +2,8 @@
 //!
 //! The same algorithm as the general kernel in `crate::expm` (Al-Mohy & Higham 2009,
 //! Algorithm 5.1 with exact power norms; Higham 2005 for the degree-13 scheme), step for
-//! step and in the same floating-point order, so both give the same bits; what changes is
+//! step and in the same floating-point order, so both give the same bits (only the early
+//! exit of ℓ tests its bounds in another order, with the same result); what changes is
 //! the cost: no allocation, no dispatch, unrolled loops (`docs/performance.md`), and on
 //! x86-64 CPUs with AVX2 and FMA the kernel compiled for them (wider vectors, the same
 //! operations; see [`expm_dispatch`]).
@@ -131,6 +132,13 @@ fn expm_avx2<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
     expm_fixed(a)
 }
 
+/// Powers of `|A|` that [`AbsPowers::ell`] forms in one unrolled run before it tests
+/// their exit bounds. On the paper's `expm_into/5x5`, whose exit comes at the fifth power,
+/// a run of 5 took 480-513 ns against 537-569 ns for the per-step loop alone, and `expm`
+/// 597 ns against 650 (six interleaved runs each, best of 15 x 200 k calls; a host at
+/// 25-35 GFlop/s one-thread peak, not quiet).
+const ELL_BLOCK: usize = 5;
+
 /// `log2 || |A|^p ||_1` for increasing `p`, and the early exit of ℓ (see
 /// `crate::expm::AbsPowers`, whose arithmetic this repeats on arrays).
 struct AbsPowers<const N: usize> {
@@ -174,32 +182,84 @@ impl<const N: usize> AbsPowers<N> {
         }
     }
 
-    /// One more power: `v <- v' |A|`; `false` if the power is zero.
+    /// The next power from `(v, exp)`: `(v' |A|, exp + a_exp)` kept in range, and the
+    /// upper bound on its `log2` norm; `None` if the power is zero.
     #[inline(always)]
-    fn step(&mut self) -> bool {
+    fn next_power(&self, v: &[f64; N], exp: i32) -> Option<([f64; N], i32, f64)> {
         let mut w = [0.0; N];
-        for (row, &vi) in self.abs_a.iter().zip(&self.v) {
+        for (row, &vi) in self.abs_a.iter().zip(v) {
             for (wj, x) in w.iter_mut().zip(row) {
                 *wj += x * vi;
             }
         }
         let big = max_of(&w);
-        self.v = w;
-        self.p += 1;
-        self.exp += self.a_exp;
+        let mut exp = exp + self.a_exp;
         if big == 0.0 {
-            return false;
+            return None;
         }
-        self.log2_upper[self.p] = log2_upper(big, self.exp);
-        keep_in_range(&mut self.v, &mut self.exp, big);
-        true
+        let bound = log2_upper(big, exp);
+        keep_in_range(&mut w, &mut exp, big);
+        Some((w, exp, bound))
     }
 
-    /// ℓ(2^{-s} A, m) as `crate::expm::AbsPowers::ell`, with its early exit.
+    /// The state after a zero power: every later power is zero too.
+    #[inline(always)]
+    fn vanish(&mut self) {
+        self.v = [0.0; N];
+        self.p += 1;
+        self.exp += self.a_exp;
+    }
+
+    /// One more power: `v <- v' |A|`; `false` if the power is zero.
+    #[inline(always)]
+    fn step(&mut self) -> bool {
+        match self.next_power(&self.v, self.exp) {
+            Some((v, exp, bound)) => {
+                (self.v, self.exp) = (v, exp);
+                self.p += 1;
+                self.log2_upper[self.p] = bound;
+                true
+            }
+            None => {
+                self.vanish();
+                false
+            }
+        }
+    }
+
+    /// ℓ(2^{-s} A, m) as `crate::expm::AbsPowers::ell`, with its early exit, tested in a
+    /// different order: while [`ELL_BLOCK`] powers remain below `2m + 1`, they are formed
+    /// in one unrolled run, the power vector in registers, and the exit bounds of the
+    /// powers reached are tested after the run rather than before each step (the general
+    /// kernel's loop keeps the vector in memory and tests between steps, a dependency
+    /// chain through memory on every step). The same bounds decide, on the same power
+    /// vectors, and a successful exit proves ℓ = 0 (see `crate::expm::ell_zero_limit`),
+    /// so ℓ and the bits are unchanged; the run may form a few powers the exit would have
+    /// skipped.
     #[inline(always)]
     fn ell(&mut self, m: usize, log2_norm_a: f64, s: u32) -> u32 {
         let p = 2 * m + 1;
         let limit = ell_zero_limit(m, log2_norm_a, s);
+        while self.p + ELL_BLOCK <= p {
+            let first = self.p.max(1);
+            let (mut v, mut exp) = (self.v, self.exp);
+            for _ in 0..ELL_BLOCK {
+                let Some((w, e, bound)) = self.next_power(&v, exp) else {
+                    (self.v, self.exp) = (v, exp);
+                    self.vanish();
+                    return 0;
+                };
+                (v, exp) = (w, e);
+                self.p += 1;
+                self.log2_upper[self.p] = bound;
+            }
+            (self.v, self.exp) = (v, exp);
+            for k in first..=self.p.min(p - 1) {
+                if power_bound(&self.log2_upper, k, p) <= limit {
+                    return 0;
+                }
+            }
+        }
         while self.p < p {
             if self.p > 0 && power_bound(&self.log2_upper, self.p, p) <= limit {
                 return 0;

@@ -61,6 +61,8 @@ pub struct Dlqe {
     /// ($L^T$ in exact arithmetic; [`predictor_gain`](Self::predictor_gain) is formed
     /// from $M$ instead): kept so that [`dlqe_into`] can solve into its storage.
     dual_gain: Mat<f64>,
+    /// Storage for the dual DARE's weights, for [`dlqe_into`].
+    dual: DualWeights,
 }
 
 /// Designs the steady-state Kalman filter of a discrete model, MATLAB
@@ -132,7 +134,8 @@ pub fn dlqe(
     n: Option<MatRef<'_, f64>>,
 ) -> Result<Dlqe, EstimationError> {
     check_data(a, g, c, q, r, n)?;
-    let dual = DualWeights::new(g, q, n)?;
+    let mut dual = DualWeights::default();
+    dual.form(g, q, n)?;
     let sol = dare(
         a.transpose(),
         c.transpose(),
@@ -152,8 +155,10 @@ pub fn dlqe(
         riccati_residual: sol.residual,
         riccati_info: sol.info,
         dual_gain: sol.k,
+        dual: DualWeights::default(),
     };
     gains(a, c, r, dual.s(n), &mut out)?;
+    out.dual = dual;
     Ok(out)
 }
 
@@ -162,11 +167,10 @@ pub fn dlqe(
 /// fit and resized otherwise.
 ///
 /// For repeated designs in a loop (noise-covariance sweeps, gain scheduling, an adaptive
-/// filter that must not allocate): on a model of order up to 8 with `g` absent or the
-/// identity, a `q` that is exactly symmetric, `n` absent or with `g` absent, and `out` of
-/// the right shapes, the call makes no heap allocation ([`dlqe`] allocates its results).
-/// Otherwise it allocates what [`dlqe`] would for the products with `g`, and the Riccati
-/// solver allocates as [`lqg_linalg::dare_into`] does above order 8.
+/// filter that must not allocate): on a model of order up to 8, with `out` from a design
+/// of the same shapes (the same `g`, `n` present or not), the call makes no heap
+/// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver
+/// allocates as [`lqg_linalg::dare_into`] does.
 ///
 /// # Errors
 /// Those of [`dlqe`]. On error `out` keeps its storage but not necessarily its values:
@@ -197,7 +201,27 @@ pub fn dlqe_into(
     out: &mut Dlqe,
 ) -> Result<(), EstimationError> {
     check_data(a, g, c, q, r, n)?;
-    let dual = DualWeights::new(g, q, n)?;
+    // The weights' storage, out of `out` while `gains` writes into it.
+    let mut dual = std::mem::take(&mut out.dual);
+    let result = design_into(a, g, c, q, r, n, &mut dual, out);
+    out.dual = dual;
+    result
+}
+
+/// [`dlqe_into`] after its input checks, with the weights' storage `dual` taken out of
+/// `out`.
+#[allow(clippy::too_many_arguments)]
+fn design_into(
+    a: MatRef<'_, f64>,
+    g: Option<MatRef<'_, f64>>,
+    c: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    n: Option<MatRef<'_, f64>>,
+    dual: &mut DualWeights,
+    out: &mut Dlqe,
+) -> Result<(), EstimationError> {
+    dual.form(g, q, n)?;
     // The solver's view of `out`'s storage (empty faer matrices do not allocate).
     let mut sol = DareSolution {
         x: std::mem::replace(&mut out.a_priori_covariance, Mat::new()),
@@ -254,50 +278,101 @@ fn check_data(
     Ok(())
 }
 
-/// The weights of the dual DARE $(A^T, C^T, G Q G^T, R, G N)$ that have to be formed:
-/// `None` where the caller's own matrix serves as it is.
+/// The weights of the dual DARE $(A^T, C^T, G Q G^T, R, G N)$ that have to be formed, in
+/// storage that [`dlqe_into`] reuses; where the caller's own matrix serves as it is, the
+/// flag is off.
+#[derive(Clone, Debug)]
 struct DualWeights {
-    /// $G Q G^T$, symmetrized; `None` for an identity `g` (the paper's eq. 15), which
-    /// gives $Q$ exactly without the two products, and a `q` that symmetrizing would not
-    /// change.
-    gqg: Option<Mat<f64>>,
-    /// $G N$; `None` without `n` or without `g` (then $N$ itself).
-    gn: Option<Mat<f64>>,
+    /// $G Q$, the first product of $G Q G^T$.
+    gq: Mat<f64>,
+    /// $G Q G^T$, symmetrized; not formed (`has_gqg` off) for an identity `g` (the paper's
+    /// eq. 15), which gives $Q$ exactly without the two products, and a `q` that
+    /// symmetrizing would not change.
+    gqg: Mat<f64>,
+    has_gqg: bool,
+    /// $G N$; not formed without `n` or without `g` (then $N$ itself).
+    gn: Mat<f64>,
+    has_gn: bool,
+}
+
+/// Empty: faer's empty matrices do not allocate.
+impl Default for DualWeights {
+    fn default() -> Self {
+        Self {
+            gq: Mat::new(),
+            gqg: Mat::new(),
+            has_gqg: false,
+            gn: Mat::new(),
+            has_gn: false,
+        }
+    }
+}
+
+/// Storage only: two designs with the same values are equal whatever their scratch holds.
+impl PartialEq for DualWeights {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl DualWeights {
-    fn new(
+    /// Forms the weights for `g`, `q`, `n` (the products that faer's operators ran:
+    /// `g * q * g'` as `(g q) g'`, and `g * n`).
+    fn form(
+        &mut self,
         g: Option<MatRef<'_, f64>>,
         q: MatRef<'_, f64>,
         n: Option<MatRef<'_, f64>>,
-    ) -> Result<Self, EstimationError> {
-        let gqg = match g {
-            Some(g) if !is_identity(g) => Some(g * q * g.transpose()),
-            _ if !symmetrize_keeps(q) => Some(q.to_owned()),
-            _ => None,
-        };
-        let gqg = match gqg {
-            Some(mut m) => {
-                lqg_linalg::symmetrize(m.as_mut())?;
-                Some(m)
+    ) -> Result<(), EstimationError> {
+        let par = get_global_parallelism();
+        self.has_gqg = true;
+        match g {
+            Some(g) if !is_identity(g) => {
+                fit(&mut self.gq, g.nrows(), q.ncols());
+                matmul(self.gq.as_mut(), Accum::Replace, g, q, 1.0, par);
+                fit(&mut self.gqg, g.nrows(), g.nrows());
+                let gq = self.gq.as_ref();
+                matmul(
+                    self.gqg.as_mut(),
+                    Accum::Replace,
+                    gq,
+                    g.transpose(),
+                    1.0,
+                    par,
+                );
             }
-            None => None,
+            _ if !symmetrize_keeps(q) => {
+                fit(&mut self.gqg, q.nrows(), q.ncols());
+                self.gqg.copy_from(q);
+            }
+            _ => self.has_gqg = false,
+        }
+        if self.has_gqg {
+            lqg_linalg::symmetrize(self.gqg.as_mut())?;
+        }
+        self.has_gn = match (g, n) {
+            (Some(g), Some(n)) => {
+                fit(&mut self.gn, g.nrows(), n.ncols());
+                matmul(self.gn.as_mut(), Accum::Replace, g, n, 1.0, par);
+                true
+            }
+            _ => false,
         };
-        let gn = match (g, n) {
-            (Some(g), Some(n)) => Some(g * n),
-            _ => None,
-        };
-        Ok(Self { gqg, gn })
+        Ok(())
     }
 
     /// The dual DARE's state weight.
     fn q<'a>(&'a self, q: MatRef<'a, f64>) -> MatRef<'a, f64> {
-        self.gqg.as_ref().map_or(q, |m| m.as_ref())
+        if self.has_gqg { self.gqg.as_ref() } else { q }
     }
 
     /// The dual DARE's cross weight.
     fn s<'a>(&'a self, n: Option<MatRef<'a, f64>>) -> Option<MatRef<'a, f64>> {
-        self.gn.as_ref().map(|m| m.as_ref()).or(n)
+        if self.has_gn {
+            Some(self.gn.as_ref())
+        } else {
+            n
+        }
     }
 }
 
@@ -459,5 +534,44 @@ fn translate(e: LinalgError) -> EstimationError {
             reason: Obstruction::UnobservedOnUnitCircle,
         } => EstimationError::UnexcitedUnitCircleMode { eigenvalue },
         other => EstimationError::Linalg(other),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The weights formed into storage are, bit for bit, the products faer's operators
+    /// give (what `dlqe` computed before it formed them in place), also when the storage
+    /// held another design's weights.
+    #[test]
+    fn dual_weights_are_the_operators_products() {
+        let g = Mat::from_fn(5, 3, |i, j| ((i * 7 + j * 3) % 11) as f64 / 7.0 - 0.6);
+        let q = Mat::from_fn(3, 3, |i, j| if i == j { 0.3 + i as f64 } else { 0.1 / 3.0 });
+        let n = Mat::from_fn(3, 2, |i, j| (i as f64 - j as f64) / 9.0);
+        let mut want = &g * &q * g.transpose();
+        lqg_linalg::symmetrize(want.as_mut()).unwrap();
+        let want_gn = &g * &n;
+        let mut dual = DualWeights::default();
+        // First a design of other shapes in the same storage.
+        let g2 = Mat::from_fn(2, 2, |i, j| (i + 2 * j) as f64);
+        dual.form(Some(g2.as_ref()), Mat::identity(2, 2).as_ref(), None)
+            .unwrap();
+        dual.form(Some(g.as_ref()), q.as_ref(), Some(n.as_ref()))
+            .unwrap();
+        let bits = |m: MatRef<'_, f64>| -> Vec<u64> {
+            (0..m.ncols())
+                .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)].to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(dual.q(q.as_ref())), bits(want.as_ref()));
+        assert_eq!(
+            bits(dual.s(Some(n.as_ref())).unwrap()),
+            bits(want_gn.as_ref())
+        );
+        // The identity and no cross covariance: the caller's own matrices.
+        dual.form(None, q.as_ref(), None).unwrap();
+        assert_eq!(dual.q(q.as_ref()).as_ptr(), q.as_ptr());
+        assert!(dual.s(None).is_none());
     }
 }

@@ -57,6 +57,29 @@ fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
             assert_eq!(out, design(&p, g, &r).unwrap(), "r = {level} I");
         }
     }
+    // Noise through the plant's input (g 4x1, not the identity), with and without a cross
+    // covariance n (1x2): the products G Q G' and G N go into out's storage too.
+    let qw = mat![[0.01]];
+    let cross = mat![[0.001, -0.0005]];
+    for nw in [None, Some(cross.as_ref())] {
+        let run = |out: &mut Dlqe| {
+            let (f, c, r) = (p.f.as_ref(), p.c.as_ref(), p.rw.as_ref());
+            dlqe_into(f, Some(p.g.as_ref()), c, qw.as_ref(), r, nw, out)
+        };
+        run(&mut out).unwrap();
+        let before = allocations();
+        run(&mut out).unwrap();
+        assert_eq!(allocations() - before, 0, "n = {nw:?}");
+        let fresh = dlqe(
+            p.f.as_ref(),
+            Some(p.g.as_ref()),
+            p.c.as_ref(),
+            qw.as_ref(),
+            p.rw.as_ref(),
+            nw,
+        );
+        assert_eq!(out, fresh.unwrap(), "n = {nw:?}");
+    }
 }
 
 /// Other shapes (one output, then a random model of order 12 on the general Riccati path),

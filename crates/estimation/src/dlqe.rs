@@ -325,8 +325,7 @@ impl DualWeights {
         n: Option<MatRef<'_, f64>>,
     ) -> Result<(), EstimationError> {
         let par = get_global_parallelism();
-        self.has_gqg = true;
-        match g {
+        self.has_gqg = match g {
             Some(g) if !is_identity(g) => {
                 fit(&mut self.gq, g.nrows(), q.ncols());
                 matmul(self.gq.as_mut(), Accum::Replace, g, q, 1.0, par);
@@ -340,13 +339,15 @@ impl DualWeights {
                     1.0,
                     par,
                 );
+                true
             }
             _ if !symmetrize_keeps(q) => {
                 fit(&mut self.gqg, q.nrows(), q.ncols());
                 self.gqg.copy_from(q);
+                true
             }
-            _ => self.has_gqg = false,
-        }
+            _ => false,
+        };
         if self.has_gqg {
             lqg_linalg::symmetrize(self.gqg.as_mut())?;
         }

@@ -245,7 +245,7 @@ impl<const N: usize> AbsPowers<N> {
             let (mut v, mut exp) = (self.v, self.exp);
             for _ in 0..ELL_BLOCK {
                 let Some((w, e, bound)) = self.next_power(&v, exp) else {
-                    (self.v, self.exp) = (v, exp);
+                    self.exp = exp;
                     self.vanish();
                     return 0;
                 };

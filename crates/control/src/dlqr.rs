@@ -4,7 +4,7 @@
 use crate::error::from_dare;
 use crate::{ControlError, check};
 use faer::{Mat, MatRef, c64};
-use lqg_linalg::{DareInfo, DareParams, DareSolution, dare, dare_into};
+use lqg_linalg::{DareInfo, DareParams, DareSolution, DareWorkspace, dare, dare_into};
 
 /// The result of [`dlqr`], with MATLAB's names: `[K, S, e] = dlqr(A, B, Q, R, N)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +23,8 @@ pub struct Dlqr {
     pub residual: f64,
     /// What the Riccati solver did.
     pub info: DareInfo,
+    /// The Riccati solver's buffers, for [`dlqr_into`] (compares equal whatever it holds).
+    workspace: DareWorkspace,
 }
 
 impl Dlqr {
@@ -110,6 +112,7 @@ pub fn dlqr(
         e: sol.closed_loop_eigenvalues,
         residual: sol.residual,
         info: sol.info,
+        workspace: DareWorkspace::default(),
     })
 }
 
@@ -117,9 +120,11 @@ pub fn dlqr(
 /// eigenvalues (the same bits), written into `out` through [`lqg_linalg::dare_into`],
 /// whose matrices and eigenvalue vector are reused when their shapes fit.
 ///
-/// For gain scheduling and other loops that must not allocate: up to order 8, with
-/// `out` from an earlier call of the same shapes, the call makes no heap allocation
-/// (above, the solver allocates as [`dlqr`] does).
+/// For gain scheduling and other loops that must not allocate: with `out` from an earlier
+/// call of the same shapes, the call makes no heap allocation up to order 23 with at most
+/// 8 inputs (the Riccati solver keeps its buffers in `out`; above order 23 it allocates as
+/// [`lqg_linalg::dare_into`] does, and the check of `r` allocates a vector above order
+/// 8).
 ///
 /// # Errors
 /// Those of [`dlqr`]. On error `out` keeps its storage, but its eigenvalues may have been
@@ -155,11 +160,13 @@ pub fn dlqr_into(
         closed_loop_eigenvalues: std::mem::take(&mut out.e),
         residual: out.residual,
         info: out.info,
+        workspace: std::mem::take(&mut out.workspace),
     };
     let result = dare_into(a, b, q, r, n, &DareParams::default(), &mut sol);
     out.s = sol.x;
     out.k = sol.k;
     out.e = sol.closed_loop_eigenvalues;
+    out.workspace = sol.workspace;
     result.map_err(from_dare)?;
     out.residual = sol.residual;
     out.info = sol.info;

@@ -6,7 +6,9 @@ use crate::dense::{backward_solve_t, cholesky, forward_solve};
 use crate::{EstimationError, check};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, c64, get_global_parallelism};
-use lqg_linalg::{DareInfo, DareParams, DareSolution, LinalgError, Obstruction, dare, dare_into};
+use lqg_linalg::{
+    DareInfo, DareParams, DareSolution, DareWorkspace, LinalgError, Obstruction, dare, dare_into,
+};
 
 /// The steady-state Kalman filter returned by [`dlqe`].
 ///
@@ -63,6 +65,8 @@ pub struct Dlqe {
     dual_gain: Mat<f64>,
     /// Storage for the dual DARE's weights, for [`dlqe_into`].
     dual: DualWeights,
+    /// The Riccati solver's buffers, for [`dlqe_into`] (compares equal whatever it holds).
+    workspace: DareWorkspace,
 }
 
 /// Designs the steady-state Kalman filter of a discrete model, MATLAB
@@ -156,6 +160,7 @@ pub fn dlqe(
         riccati_info: sol.info,
         dual_gain: sol.k,
         dual: DualWeights::default(),
+        workspace: DareWorkspace::default(),
     };
     gains(a, c, r, dual.s(n), &mut out)?;
     out.dual = dual;
@@ -169,8 +174,10 @@ pub fn dlqe(
 /// For repeated designs in a loop (noise-covariance sweeps, gain scheduling, an adaptive
 /// filter that must not allocate): on a model of order up to 8, with `out` from a design
 /// of the same shapes (the same `g`, `n` present or not), the call makes no heap
-/// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver
-/// allocates as [`lqg_linalg::dare_into`] does.
+/// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver keeps
+/// its buffers in `out` and allocates as [`lqg_linalg::dare_into`] does (nothing up to
+/// order 23); the input checks of `q` and `r` allocate a vector above order 8
+/// ([`lqg_linalg::is_positive_semidefinite`]).
 ///
 /// # Errors
 /// Those of [`dlqe`]. On error `out` keeps its storage but not necessarily its values:
@@ -229,6 +236,7 @@ fn design_into(
         closed_loop_eigenvalues: std::mem::take(&mut out.estimator_eigenvalues),
         residual: out.riccati_residual,
         info: out.riccati_info,
+        workspace: std::mem::take(&mut out.workspace),
     };
     let result = dare_into(
         a.transpose(),
@@ -242,6 +250,7 @@ fn design_into(
     out.a_priori_covariance = sol.x;
     out.dual_gain = sol.k;
     out.estimator_eigenvalues = sol.closed_loop_eigenvalues;
+    out.workspace = sol.workspace;
     result.map_err(translate)?;
     out.riccati_residual = sol.residual;
     out.riccati_info = sol.info;

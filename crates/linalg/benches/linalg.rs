@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the numerical core: `expm/5x5` (and `expm_into/5x5`, the same
 //! exponential into a preallocated matrix), `dare/paper` (and `dare_into/paper`, the same
-//! solve into an earlier solution's storage) and
-//! `dare/random_n{4,8,16,32,64,128,256,400}`, on the problem files of
+//! solve into an earlier solution's storage),
+//! `dare/random_n{4,8,16,32,64,128,256,400}` (and `dare_into/random_n{16,64}`), on the
+//! problem files of
 //! `cargo xtask bench-problems` (`target/bench-problems/`), the same matrices the peers
 //! of `cargo xtask bench-compare` time. Goals and measured medians: `docs/performance.md`.
 //!
@@ -111,6 +112,35 @@ fn bench_dare(c: &mut Criterion) {
                 .unwrap()
             })
         });
+    }
+    group.finish();
+    // The same solves into an earlier solution of the same shapes, which keeps the general
+    // solver's buffers: no allocation of the solver's own at order 16, only faer's
+    // Cholesky factorizations at order 64.
+    let mut group = c.benchmark_group("dare_into");
+    for n in [16, 64] {
+        let v = &problem_file::load(&format!("random_n{n}"));
+        let (a, b, q, r) = (
+            problem_file::mat(v, "a"),
+            problem_file::mat(v, "b"),
+            problem_file::mat(v, "q"),
+            problem_file::mat(v, "r"),
+        );
+        let solve = |out: &mut DareSolution| {
+            dare_into(
+                black_box(a.as_ref()),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
+                out,
+            )
+            .unwrap()
+        };
+        let mut out = DareSolution::default();
+        solve(&mut out);
+        group.bench_function(format!("random_n{n}"), |bch| bch.iter(|| solve(&mut out)));
     }
     group.finish();
 }

@@ -158,6 +158,33 @@ pub struct DareSolution {
     pub residual: f64,
     /// What the solver did.
     pub info: DareInfo,
+    /// Buffers that [`dare_into`] reuses; not part of the solution's value (see
+    /// [`DareWorkspace`]).
+    pub workspace: DareWorkspace,
+}
+
+/// An empty solution, to hand to [`dare_into`] as storage before any solve: `x` and `k`
+/// are `0 x 0`, no eigenvalues, a NaN residual. It is not a solution of anything until
+/// `dare_into` returns `Ok` into it.
+impl Default for DareSolution {
+    fn default() -> Self {
+        Self {
+            x: Mat::new(),
+            k: Mat::new(),
+            closed_loop_eigenvalues: Vec::new(),
+            residual: f64::NAN,
+            info: DareInfo {
+                method: DareMethod::Doubling,
+                iterations: 0,
+                low_rank_steps: 0,
+                refinement_steps: 0,
+                smith_steps: 0,
+                residual_evaluations: 0,
+                scaling: 1.0,
+            },
+            workspace: DareWorkspace::default(),
+        }
+    }
 }
 
 /// How far to trust a [`DareSolution`] (in the spirit of SLICOT SB02SD).
@@ -228,6 +255,13 @@ pub struct DareCondition {
 /// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
 /// takes the solution to rounding level.
 ///
+/// # Memory
+/// Orders up to 8 work on the stack and allocate only the three results. Above, the
+/// solver's buffers (see [`DareWorkspace`]) of orders up to 64 stay in a cache of the
+/// calling thread between calls, one set a thread (0.85 MB at order 64 with 16
+/// inputs), so that repeated solves neither allocate nor free them; larger orders
+/// allocate them afresh. [`dare_into`] keeps them in the solution instead.
+///
 /// ```
 /// use faer::mat;
 /// use lqg_linalg::{dare, DareParams};
@@ -259,14 +293,22 @@ pub fn dare(
 }
 
 /// [`dare`] into the storage of an earlier solution: the same verified result (the same
-/// bits), written into `out`, whose matrices and eigenvalue vector are reused when their
-/// shapes fit (`x` `n x n`, `k` `m x n`) and replaced otherwise.
+/// bits), written into `out`, whose matrices, eigenvalue vector and workspace are reused
+/// when their shapes fit (`x` `n x n`, `k` `m x n`) and replaced otherwise. Any
+/// [`DareSolution`] serves, [`DareSolution::default`] too.
 ///
 /// For repeated solves in a loop (parameter sweeps, gain scheduling, a real-time loop that
-/// must not allocate): up to order 8, with `out` of the right shapes, the call makes no
-/// heap allocation at all; [`dare`] allocates its three results. Above order 8, or when
-/// the fixed-size path declines the problem (see [`dare`]'s errors), the general solver
-/// runs and allocates as [`dare`] does, then moves its result into `out`.
+/// must not allocate): with `out` from an earlier solve of the same shapes, the call makes
+/// no heap allocation up to order 23; [`dare`] allocates its three results.
+/// - Up to order 8 the fixed-size path needs no buffers.
+/// - Above, or when the fixed-size path declines the problem (see [`dare`]'s errors), the
+///   general solver keeps its buffers in `out.workspace` (a [`DareWorkspace`], created by
+///   the first such solve into `out`, replaced when the shapes change) and reuses them.
+///   From order 24 on, faer's Cholesky factorizations allocate their own factor and
+///   scratch: two allocations a call, four while Woodbury steps of rank 24 or more run.
+///   A buffer also grows when a solve takes a step (a Woodbury step of higher rank, a
+///   Newton step) that the earlier solves into `out` did not take.
+/// - Above order 160 the closed-loop eigenvalues come from faer, which allocates.
 ///
 /// # Errors
 /// Those of [`dare`]. On error `out` keeps its storage, but its eigenvalue vector may have
@@ -301,8 +343,7 @@ pub fn dare_into(
     if crate::small::dare::solve_into(a, b, q, r, s, params, out).is_some() {
         return Ok(());
     }
-    *out = general(a, b, q, r, s, params)?;
-    Ok(())
+    general_into(a, b, q, r, s, params, out)
 }
 
 /// The general solver behind [`dare`] and [`dare_into`] (any order; the input checks and
@@ -315,11 +356,123 @@ fn general(
     s: Option<MatRef<'_, f64>>,
     params: &DareParams,
 ) -> Result<DareSolution, LinalgError> {
-    let p = Problem::new(a, b, q, r, s)?;
-    let mut w = Work::new(p.n, p.m);
-    let t = p.transform()?;
-    let outcome = doubling(&p, &t, params, &mut w)?;
-    finish(&p, &t, outcome, params, &mut w)
+    let mut out = DareSolution::default();
+    // The thread's spare buffers (when it has them and the order is at most
+    // `SPARE_UP_TO`), back into the cache afterwards: a returned solution does not keep
+    // them.
+    let spare = a.nrows() <= SPARE_UP_TO;
+    if spare {
+        out.workspace = SPARE
+            .try_with(|w| w.try_borrow_mut().map(|mut w| std::mem::take(&mut *w)))
+            .ok()
+            .and_then(Result::ok)
+            .unwrap_or_default();
+    }
+    let result = general_into(a, b, q, r, s, params, &mut out);
+    let workspace = std::mem::take(&mut out.workspace);
+    if spare {
+        // Fails only while the thread is being torn down: the buffers are then dropped.
+        let _ = SPARE.try_with(|w| {
+            if let Ok(mut w) = w.try_borrow_mut() {
+                *w = workspace;
+            }
+        });
+    }
+    result.map(|()| out)
+}
+
+/// Largest order whose general-path buffers [`dare`] keeps between calls, one set per
+/// thread (0.85 MB at order 64 with 16 inputs; see [`DareWorkspace`]).
+///
+/// Freeing them after every call cost more than the allocations: at order 64 the freed
+/// buffers sat at the top of glibc's heap, which it trimmed and grew back on the next call
+/// (two `brk` calls and about 70 page faults a call), and `dare/random_n64` took 1.72-1.79
+/// ms against 1.31 ms with the cache (interleaved, best of 15 x 100 calls, a busy host).
+/// From order 128 on a call takes milliseconds, against which the allocations do not
+/// count, and keeping tens of megabytes a thread would.
+const SPARE_UP_TO: usize = 64;
+
+thread_local! {
+    /// The buffers of this thread's last general-path [`dare`] of order at most
+    /// [`SPARE_UP_TO`].
+    static SPARE: std::cell::RefCell<DareWorkspace> =
+        std::cell::RefCell::new(DareWorkspace::default());
+}
+
+/// [`general`] into `out`, with the buffers kept in `out.workspace` (created on first use,
+/// reused while the problem's shapes stay the same).
+fn general_into(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+    out: &mut DareSolution,
+) -> Result<(), LinalgError> {
+    let mut storage = std::mem::take(&mut out.workspace);
+    let cell = storage.0.get_or_insert_with(Box::default);
+    // Never locked (the workspace is reached only through `&mut`): no poisoning.
+    let GeneralStorage {
+        problem: p,
+        transformed: t,
+        work,
+    } = cell.get_mut().unwrap_or_else(|e| e.into_inner());
+    let result = (|| {
+        p.load(a, b, q, r, s)?;
+        p.transform_into(t)?;
+        let w = Work::fit(work, p.n, p.m);
+        let outcome = doubling(p, t, params, w)?;
+        finish(p, t, outcome, params, w, out)
+    })();
+    out.workspace = storage;
+    result
+}
+
+/// The buffers of the general path, kept in a [`DareWorkspace`].
+#[derive(Default)]
+struct GeneralStorage {
+    problem: Problem,
+    transformed: Transformed,
+    work: Option<Work>,
+}
+
+/// The buffers [`dare_into`] keeps in a [`DareSolution`] between solves: once the
+/// general solver (orders above 8) has run into a solution, the next solve of the same
+/// shapes into it allocates nothing of its own (see [`dare_into`]).
+///
+/// It holds no part of the solution's value: every workspace compares equal, a clone is
+/// empty, and `Debug` shows only whether it holds buffers. [`dare`] returns solutions
+/// with an empty one; [`DareWorkspace::default`] is empty. At order `n` with `m` inputs
+/// the buffers hold about $25 n^2 + 10 n m$ values (0.85 MB at $n = 64$, $m = 16$: the
+/// 879 kB that `dare` allocated at order 64 before the workspace, less its results).
+///
+/// The buffers sit in a `Mutex` that is never locked (`dare_into` reaches them through
+/// `&mut`, with `Mutex::get_mut`, which costs nothing): it makes the workspace `Sync`
+/// although the LU solver's scratch inside it is a `RefCell`.
+#[derive(Default)]
+pub struct DareWorkspace(Option<Box<std::sync::Mutex<GeneralStorage>>>);
+
+impl Clone for DareWorkspace {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
+}
+
+impl PartialEq for DareWorkspace {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DareWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "DareWorkspace(general path)"
+        } else {
+            "DareWorkspace(empty)"
+        })
+    }
 }
 
 /// Condition estimate and forward-error bound for a solution returned by [`dare`] for the
@@ -421,6 +574,7 @@ pub fn dare_condition(
 }
 
 /// Validated data as contiguous column-major vectors.
+#[derive(Default)]
 struct Problem {
     n: usize,
     m: usize,
@@ -433,6 +587,7 @@ struct Problem {
 
 /// The problem with $S$ eliminated (after the shift described at [`Problem::transform`]): $\hat A = A - B R^{-1} S^T$,
 /// $\hat Q = Q - S R^{-1} S^T$, $G = B R^{-1} B^T$.
+#[derive(Default)]
 struct Transformed {
     a: Vec<f64>,
     q: Vec<f64>,
@@ -441,6 +596,37 @@ struct Transformed {
     bt: Vec<f64>,
     /// $\alpha$ of the shift $X = \alpha I + Y$ (zero when $R$ is well conditioned).
     shift: f64,
+    // Scratch of [`Problem::transform_into`]: the Cholesky factor of R (or of the
+    // shifted R), B'B, the shifted R and S, and L^{-1} S'.
+    l: Vec<f64>,
+    btb: Vec<f64>,
+    r: Vec<f64>,
+    s: Vec<f64>,
+    st: Vec<f64>,
+}
+
+/// `v` holds a copy of `src` (its storage reused when large enough).
+fn refill(v: &mut Vec<f64>, src: &[f64]) {
+    v.clear();
+    v.extend_from_slice(src);
+}
+
+/// `v` holds `len` zeros (its storage reused when large enough).
+fn zero_fill(v: &mut Vec<f64>, len: usize) {
+    v.clear();
+    v.resize(len, 0.0);
+}
+
+/// `v` holds a column-major copy of `a` (its storage reused when large enough).
+fn refill_from(v: &mut Vec<f64>, a: MatRef<'_, f64>) {
+    v.clear();
+    v.reserve(a.nrows() * a.ncols());
+    for j in 0..a.ncols() {
+        match a.col(j).try_as_col_major() {
+            Some(col) => v.extend_from_slice(col.as_slice()),
+            None => v.extend((0..a.nrows()).map(|i| a[(i, j)])),
+        }
+    }
 }
 
 impl Problem {
@@ -451,6 +637,20 @@ impl Problem {
         r: MatRef<'_, f64>,
         s: Option<MatRef<'_, f64>>,
     ) -> Result<Self, LinalgError> {
+        let mut p = Self::default();
+        p.load(a, b, q, r, s)?;
+        Ok(p)
+    }
+
+    /// [`Problem::new`] into this value's storage.
+    fn load(
+        &mut self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        s: Option<MatRef<'_, f64>>,
+    ) -> Result<(), LinalgError> {
         let n = check::square("a", a)?;
         if b.nrows() != n || b.ncols() == 0 {
             return Err(LinalgError::Dimension {
@@ -475,15 +675,16 @@ impl Problem {
         }
         check::symmetric("q", q)?;
         check::symmetric("r", r)?;
-        Ok(Self {
-            n,
-            m,
-            a: dense::to_vec(a),
-            b: dense::to_vec(b),
-            q: dense::to_vec(q),
-            r: dense::to_vec(r),
-            s: s.map(dense::to_vec),
-        })
+        (self.n, self.m) = (n, m);
+        refill_from(&mut self.a, a);
+        refill_from(&mut self.b, b);
+        refill_from(&mut self.q, q);
+        refill_from(&mut self.r, r);
+        match s {
+            Some(s) => refill_from(self.s.get_or_insert_with(Vec::new), s),
+            None => self.s = None,
+        }
+        Ok(())
     }
 
     /// Eliminates $S$ (and, when $R$ is singular or ill-conditioned, shifts first).
@@ -494,9 +695,28 @@ impl Problem {
     /// $\tilde R$ positive definite whenever $B$ has full column rank, so problems with
     /// singular $R$ but positive definite $R + B^T X B$ (DAREX 1.1, 1.2, 1.4) are solved.
     fn transform(&self) -> Result<Transformed, LinalgError> {
+        let mut t = Transformed::default();
+        self.transform_into(&mut t)?;
+        Ok(t)
+    }
+
+    /// [`Problem::transform`] into the storage of `t`.
+    fn transform_into(&self, t: &mut Transformed) -> Result<(), LinalgError> {
         let (n, m) = (self.n, self.m);
-        let mut l = vec![0.0; m * m];
-        let plain = dense::cholesky(&mut l, &self.r, m);
+        let Transformed {
+            a,
+            q,
+            g,
+            bt,
+            shift,
+            l,
+            btb,
+            r,
+            s,
+            st,
+        } = t;
+        zero_fill(l, m * m);
+        let plain = dense::cholesky(l, &self.r, m);
         let well_conditioned = plain.is_ok() && {
             let d = (0..m).map(|i| l[i + i * m]);
             let (lo, hi) = d.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
@@ -515,23 +735,12 @@ impl Problem {
                 });
             }
         }
-        let (mut q, r, s, shift) = if well_conditioned {
-            (self.q.clone(), self.r.clone(), self.s.clone(), 0.0)
-        } else {
-            let mut btb = vec![0.0; m * m];
-            dense::gemm(
-                &mut btb,
-                false,
-                1.0,
-                &self.b,
-                Op::T,
-                &self.b,
-                Op::N,
-                m,
-                m,
-                n,
-            );
-            let bn = dense::norm1(&btb, m, m);
+        refill(q, &self.q);
+        *shift = 0.0;
+        if !well_conditioned {
+            zero_fill(btb, m * m);
+            dense::gemm(btb, false, 1.0, &self.b, Op::T, &self.b, Op::N, m, m, n);
+            let bn = dense::norm1(btb, m, m);
             if !(bn > 0.0) {
                 let (pivot, value) = plain.err().unwrap_or((0, 0.0));
                 return Err(LinalgError::NotPositiveDefinite {
@@ -542,23 +751,25 @@ impl Problem {
             }
             let size = dense::norm1(&self.r, m, m).max(dense::norm1(&self.q, n, n));
             let alpha = if size > 0.0 { size / bn } else { 1.0 / bn };
-            let mut q = self.q.clone();
-            dense::gemm(&mut q, true, alpha, &self.a, Op::T, &self.a, Op::N, n, n, n);
+            dense::gemm(q, true, alpha, &self.a, Op::T, &self.a, Op::N, n, n, n);
             for i in 0..n {
                 q[i + i * n] -= alpha;
             }
-            dense::symmetrize_in_place(&mut q, n);
-            let mut r = self.r.clone();
-            for (ri, bi) in r.iter_mut().zip(&btb) {
+            dense::symmetrize_in_place(q, n);
+            refill(r, &self.r);
+            for (ri, bi) in r.iter_mut().zip(btb.iter()) {
                 *ri += alpha * bi;
             }
-            dense::symmetrize_in_place(&mut r, m);
-            let mut s = self.s.clone().unwrap_or_else(|| vec![0.0; n * m]);
-            dense::gemm(&mut s, true, alpha, &self.a, Op::T, &self.b, Op::N, n, m, n);
-            (q, r, Some(s), alpha)
-        };
-        if shift != 0.0 {
-            dense::cholesky(&mut l, &r, m).map_err(|(pivot, value)| {
+            dense::symmetrize_in_place(r, m);
+            match &self.s {
+                Some(s0) => refill(s, s0),
+                None => zero_fill(s, n * m),
+            }
+            dense::gemm(s, true, alpha, &self.a, Op::T, &self.b, Op::N, n, m, n);
+            *shift = alpha;
+        }
+        if *shift != 0.0 {
+            dense::cholesky(l, r, m).map_err(|(pivot, value)| {
                 LinalgError::NotPositiveDefinite {
                     name: "r + alpha b'b (shifted r)",
                     pivot,
@@ -573,21 +784,26 @@ impl Problem {
             });
         }
         // bt = L^{-1} B'  (m x n), so G = bt' bt = B R^{-1} B'.
-        let mut bt = transpose(&self.b, n, m);
-        solve_lower(&l, m, &mut bt, n);
-        let mut g = vec![0.0; n * n];
-        dense::gemm(&mut g, false, 1.0, &bt, Op::T, &bt, Op::N, n, n, m);
-        dense::symmetrize_in_place(&mut g, n);
-        let mut a = self.a.clone();
-        if let Some(s) = &s {
-            let mut st = transpose(s, n, m);
-            solve_lower(&l, m, &mut st, n);
+        transpose_into(bt, &self.b, n, m);
+        solve_lower(l, m, bt, n);
+        zero_fill(g, n * n);
+        dense::gemm(g, false, 1.0, bt, Op::T, bt, Op::N, n, n, m);
+        dense::symmetrize_in_place(g, n);
+        refill(a, &self.a);
+        let cross = if *shift != 0.0 {
+            Some(&s[..])
+        } else {
+            self.s.as_deref()
+        };
+        if let Some(cross) = cross {
+            transpose_into(st, cross, n, m);
+            solve_lower(l, m, st, n);
             // A - B R^{-1} S' = A - bt' st;  Q - S R^{-1} S' = Q - st' st.
-            dense::gemm(&mut a, true, -1.0, &bt, Op::T, &st, Op::N, n, n, m);
-            dense::gemm(&mut q, true, -1.0, &st, Op::T, &st, Op::N, n, n, m);
-            dense::symmetrize_in_place(&mut q, n);
+            dense::gemm(a, true, -1.0, bt, Op::T, st, Op::N, n, n, m);
+            dense::gemm(q, true, -1.0, st, Op::T, st, Op::N, n, n, m);
+            dense::symmetrize_in_place(q, n);
         }
-        Ok(Transformed { a, q, g, bt, shift })
+        Ok(())
     }
 }
 
@@ -621,18 +837,21 @@ fn solve_lower_transpose(l: &[f64], m: usize, b: &mut [f64], nrhs: usize) {
     }
 }
 
-fn transpose(a: &[f64], rows: usize, cols: usize) -> Vec<f64> {
-    let mut t = vec![0.0; rows * cols];
+/// The `cols x rows` transpose of the `rows x cols` matrix `a` into `t`.
+fn transpose_into(t: &mut Vec<f64>, a: &[f64], rows: usize, cols: usize) {
+    zero_fill(t, rows * cols);
     for j in 0..cols {
         for i in 0..rows {
             t[j + i * cols] = a[i + j * rows];
         }
     }
-    t
 }
 
 /// Buffers of one solve, allocated once.
 struct Work {
+    /// The order and inputs the buffers are sized for.
+    n: usize,
+    m: usize,
     // Doubling iterates and scratch (n x n unless noted).
     ak: Vec<f64>,
     gk: Vec<f64>,
@@ -652,12 +871,27 @@ struct Work {
     res: Vec<f64>,  // n x n residual
     smith: SmithWork,
     eig_work: Vec<f64>,
+    /// The doubling's result, then the refinement's iterate.
+    x: Vec<f64>,
+    /// The Woodbury steps: the factor of $G$ (`n x r`), $P = H F$, $M$ and its factor.
+    factor: Vec<f64>,
+    low_rank_p: Vec<f64>,
+    low_rank_m: Vec<f64>,
+    low_rank_l: Vec<f64>,
+    // The refinement and the verification (n x n unless noted).
+    ac: Vec<f64>,
+    delta: Vec<f64>,
+    candidate: Vec<f64>,
+    best_k: Vec<f64>, // m x n
+    best_res: Vec<f64>,
 }
 
 impl Work {
     fn new(n: usize, m: usize) -> Self {
         let nn = n * n;
         Self {
+            n,
+            m,
             ak: vec![0.0; nn],
             gk: vec![0.0; nn],
             hk: vec![0.0; nn],
@@ -679,13 +913,33 @@ impl Work {
             res: vec![0.0; nn],
             smith: SmithWork::default(),
             eig_work: Vec::new(),
+            x: Vec::with_capacity(nn),
+            // Sized on first use: the Woodbury steps and the refinement do not always run.
+            factor: Vec::new(),
+            low_rank_p: Vec::new(),
+            low_rank_m: Vec::new(),
+            low_rank_l: Vec::new(),
+            ac: vec![0.0; nn],
+            delta: Vec::new(),
+            candidate: Vec::new(),
+            best_k: Vec::new(),
+            best_res: Vec::new(),
         }
+    }
+
+    /// The buffers for order `n` with `m` inputs: those in `slot` when they have these
+    /// sizes, else new ones. Every buffer is written before it is read in a solve, so
+    /// what an earlier solve left in them does not matter.
+    fn fit(slot: &mut Option<Work>, n: usize, m: usize) -> &mut Work {
+        if !matches!(slot, Some(w) if w.n == n && w.m == m) {
+            *slot = Some(Work::new(n, m));
+        }
+        slot.as_mut().expect("set just above")
     }
 }
 
-/// Result of the doubling phase.
+/// Result of the doubling phase (its `X` is left in `Work::x`).
 struct Doubled {
-    x: Vec<f64>,
     iterations: usize,
     /// Steps of `iterations` in Woodbury form.
     low_rank_steps: usize,
@@ -738,20 +992,29 @@ fn doubling(
     let mut prev_change = f64::INFINITY;
     // G_0 = c B_t' B_t has rank m, G_k at most rank m 2^k: while that rank is small and
     // H_k definite, the step runs in Woodbury form on a factor of G (`LowRankStep`).
+    // The rank of the factor in `w.factor`, when it holds one.
     let mut factor = (early_stop && 3 * p.m <= n && n >= LOW_RANK_FROM).then(|| {
         let sc = c.sqrt();
+        let f = &mut w.factor;
+        f.clear();
         // Room for the second step's factor, of twice the rank.
-        let mut f = Vec::with_capacity(2 * n * p.m);
+        f.reserve(2 * n * p.m);
         for j in 0..p.m {
             f.extend((0..n).map(|i| sc * t.bt[j + i * p.m]));
         }
-        (f, p.m)
+        p.m
     });
     while iterations < params.max_iterations {
         iterations += 1;
-        let low_rank = factor
-            .take()
-            .and_then(|(f, r)| LowRankStep::new(f, r, &w.hk, n));
+        let low_rank = factor.take().and_then(|r| {
+            LowRankStep::new(
+                &mut w.factor,
+                r,
+                &w.hk,
+                n,
+                [&mut w.low_rank_p, &mut w.low_rank_m, &mut w.low_rank_l],
+            )
+        });
         // Y1 = (I + G H)^{-1} A. G's update (in the general step with Y2 = W^{-1} G)
         // comes after the convergence tests, so the last step, whose G nobody reads,
         // skips it (a solve with n right-hand sides and two products, a third of the
@@ -817,7 +1080,7 @@ fn doubling(
             let r = 2 * step.r;
             factor = step
                 .update_g(&w.t1, &mut w.gk, &mut w.t2, n, 2 * r <= n)
-                .map(|f| (f, r));
+                .then_some(r);
         } else {
             // G += A Y2 A' with the old A (symmetric: Y2 = (I + G H)^{-1} G = G (I + H G)^{-1}).
             w.lu.solve_into(&w.gk, y2, n);
@@ -825,13 +1088,14 @@ fn doubling(
             gemm_symmetric(&mut w.gk, true, 1.0, &w.t2, Op::N, &w.t1, Op::T, n, n);
         }
     }
-    let mut x: Vec<f64> = w.hk.iter().map(|h| c * h).collect();
+    let x = &mut w.x;
+    x.clear();
+    x.extend(w.hk.iter().map(|h| c * h));
     for i in 0..n {
         x[i + i * n] += t.shift;
     }
-    dense::symmetrize_in_place(&mut x, n);
+    dense::symmetrize_in_place(x, n);
     Ok(Doubled {
-        x,
         iterations,
         low_rank_steps,
         scaling: c,
@@ -847,29 +1111,36 @@ fn doubling(
 /// (an $n \times n$ LU and solves with $2n$ right-hand sides): $7.6 n^3$ at $r = n/4$,
 /// $10.8 n^3$ at $r = n/2$. The caller runs the rest of the step (the updates of $H$
 /// and $A$ from $Y_1$, $5 n^3$ of those flops) as in the general step.
-struct LowRankStep {
+struct LowRankStep<'a> {
     /// `F`, `n x r`.
-    f: Vec<f64>,
+    f: &'a mut Vec<f64>,
     r: usize,
     /// `P = H F`, `n x r`.
-    p: Vec<f64>,
+    p: &'a [f64],
     /// The Cholesky factorization of `M`.
-    m: SpdSolver,
+    m: SpdSolver<'a>,
 }
 
-impl LowRankStep {
-    /// Forms `P` and factors `M`; `None` if `M` is not numerically positive definite (then
-    /// the general step runs).
-    fn new(f: Vec<f64>, r: usize, h: &[f64], n: usize) -> Option<Self> {
-        let mut p = vec![0.0; n * r];
-        dense::gemm(&mut p, false, 1.0, h, Op::N, &f, Op::N, n, r, n);
-        let mut mm = vec![0.0; r * r];
-        dense::gemm(&mut mm, false, 1.0, &f, Op::T, &p, Op::N, r, r, n);
+impl<'a> LowRankStep<'a> {
+    /// Forms `P` and factors `M` in the storage `[p, m, l]` (`M`'s factor in `l` below
+    /// [`FAER_THRESHOLD`]); `None` if `M` is not numerically positive definite (then the
+    /// general step runs).
+    fn new(
+        f: &'a mut Vec<f64>,
+        r: usize,
+        h: &[f64],
+        n: usize,
+        [p, mm, l]: [&'a mut Vec<f64>; 3],
+    ) -> Option<Self> {
+        zero_fill(p, n * r);
+        dense::gemm(p, false, 1.0, h, Op::N, f, Op::N, n, r, n);
+        zero_fill(mm, r * r);
+        dense::gemm(mm, false, 1.0, f, Op::T, p, Op::N, r, r, n);
         for i in 0..r {
             mm[i + i * r] += 1.0;
         }
-        dense::symmetrize_in_place(&mut mm, r);
-        let m = SpdSolver::new(&mm, r)?;
+        dense::symmetrize_in_place(mm, r);
+        let m = SpdSolver::new(mm, r, l)?;
         Some(Self { f, r, p, m })
     }
 
@@ -877,14 +1148,15 @@ impl LowRankStep {
     fn solve_a(&self, a: &[f64], y1: &mut [f64], scratch: &mut [f64], n: usize) {
         let r = self.r;
         let pa = &mut scratch[..r * n];
-        dense::gemm(pa, false, 1.0, &self.p, Op::T, a, Op::N, r, n, n);
+        dense::gemm(pa, false, 1.0, self.p, Op::T, a, Op::N, r, n, n);
         self.m.solve_in_place(pa, n);
         y1.copy_from_slice(a);
-        dense::gemm(y1, true, -1.0, &self.f, Op::N, pa, Op::N, n, n, r);
+        dense::gemm(y1, true, -1.0, self.f, Op::N, pa, Op::N, n, n, r);
     }
 
     /// $G \mathrel{+}= U^T U$ with the step's old `a` (`scratch` holds at least `r n`);
-    /// with `factor`, returns the factor $[F, U^T]$ of the new $G$ (`n x 2r`).
+    /// with `factor`, extends `F` to the factor $[F, U^T]$ of the new $G$ (`n x 2r`) and
+    /// returns `true`.
     fn update_g(
         self,
         a: &[f64],
@@ -892,35 +1164,35 @@ impl LowRankStep {
         scratch: &mut [f64],
         n: usize,
         factor: bool,
-    ) -> Option<Vec<f64>> {
+    ) -> bool {
         let r = self.r;
         // U = L^{-1} F' A' (r x n).
         let u = &mut scratch[..r * n];
-        dense::gemm(u, false, 1.0, &self.f, Op::T, a, Op::T, r, n, n);
+        dense::gemm(u, false, 1.0, self.f, Op::T, a, Op::T, r, n, n);
         self.m.solve_lower_in_place(u, n);
         gemm_symmetric(g, true, 1.0, u, Op::T, u, Op::N, n, r);
-        factor.then(|| {
-            let mut f = self.f;
+        if factor {
             for j in 0..r {
-                f.extend((0..n).map(|i| u[j + i * r]));
+                self.f.extend((0..n).map(|i| u[j + i * r]));
             }
-            f
-        })
+        }
+        factor
     }
 }
 
 /// Cholesky solver of a small symmetric positive definite system: our kernels below
 /// [`FAER_THRESHOLD`], faer's from it on.
-enum SpdSolver {
-    Small { l: Vec<f64>, m: usize },
+enum SpdSolver<'a> {
+    Small { l: &'a [f64], m: usize },
     Large(faer::linalg::solvers::Llt<f64>),
 }
 
-impl SpdSolver {
-    fn new(a: &[f64], m: usize) -> Option<Self> {
+impl<'a> SpdSolver<'a> {
+    /// Factors `a`, into `l` below [`FAER_THRESHOLD`].
+    fn new(a: &[f64], m: usize, l: &'a mut Vec<f64>) -> Option<Self> {
         if m < FAER_THRESHOLD {
-            let mut l = vec![0.0; m * m];
-            dense::cholesky(&mut l, a, m).ok()?;
+            zero_fill(l, m * m);
+            dense::cholesky(l, a, m).ok()?;
             Some(Self::Small { l, m })
         } else {
             let llt = MatRef::from_column_major_slice(a, m, m).llt(faer::Side::Lower);
@@ -1247,22 +1519,106 @@ fn closed_loop(out: &mut [f64], p: &Problem, k: &[f64]) {
     dense::gemm(out, true, -1.0, &p.b, Op::N, k, Op::N, p.n, p.n, p.m);
 }
 
-/// Refines, verifies and packages the doubling result.
+/// Refines and verifies the doubling result (in `w.x`), and writes it into `out`, whose
+/// matrices and eigenvalue vector are reused when their shapes fit. On error, `out`'s
+/// eigenvalue vector may have been overwritten.
 fn finish(
     p: &Problem,
     t: &Transformed,
     d: Doubled,
     params: &DareParams,
     w: &mut Work,
-) -> Result<DareSolution, LinalgError> {
+    out: &mut DareSolution,
+) -> Result<(), LinalgError> {
+    let n = p.n;
+    let compensated = n <= params.compensated_up_to;
+    let mut x = std::mem::take(&mut w.x);
+    let mut candidate = std::mem::take(&mut w.candidate);
+    let result = refine(p, &mut x, &mut candidate, params, w, compensated);
+    // Back into the storage, whichever holds the accepted iterate.
+    let accepted = match result {
+        Ok(r) => r,
+        Err(e) => {
+            (w.x, w.candidate) = (x, candidate);
+            return Err(e);
+        }
+    };
+    let (residual, refinement_steps, smith_steps, residual_evaluations) = accepted;
+    let mut eigs = std::mem::take(&mut out.closed_loop_eigenvalues);
+    eigs.clear();
+    eigs.reserve(n);
+    closed_loop(&mut w.ac, p, &w.k);
+    let verified = eig::eigenvalues_in_place(&mut eigs, &w.ac, n, &mut w.eig_work);
+    let outcome = verified.and_then(|()| {
+        let limit = 1.0 - params.stability_margin;
+        let radius = eigs.first().map_or(0.0, |e| e.norm());
+        if !(radius < limit) {
+            return Err(diagnose(p, t, eigs[0]));
+        }
+        if !(residual <= params.residual_tolerance) {
+            return Err(LinalgError::NoConvergence {
+                method: "dare (structure-preserving doubling)",
+                iterations: d.iterations,
+                residual,
+            });
+        }
+        Ok(())
+    });
+    out.closed_loop_eigenvalues = eigs;
+    if let Err(e) = outcome {
+        (w.x, w.candidate) = (x, candidate);
+        return Err(e);
+    }
+    let method = if refinement_steps > 0 {
+        DareMethod::DoublingWithNewtonRefinement
+    } else {
+        DareMethod::Doubling
+    };
+    copy_to_mat(&mut out.x, &x, n, n);
+    copy_to_mat(&mut out.k, &w.k, p.m, n);
+    (w.x, w.candidate) = (x, candidate);
+    out.residual = residual;
+    out.info = DareInfo {
+        method,
+        iterations: d.iterations,
+        low_rank_steps: d.low_rank_steps,
+        refinement_steps,
+        smith_steps,
+        residual_evaluations,
+        scaling: d.scaling,
+    };
+    Ok(())
+}
+
+/// `dst` holds the `rows x cols` column-major `src`, its storage reused when it has that
+/// shape.
+fn copy_to_mat(dst: &mut Mat<f64>, src: &[f64], rows: usize, cols: usize) {
+    if dst.nrows() != rows || dst.ncols() != cols {
+        *dst = Mat::zeros(rows, cols);
+    }
+    for j in 0..cols {
+        dst.col_as_slice_mut(j)
+            .copy_from_slice(&src[j * rows..(j + 1) * rows]);
+    }
+}
+
+/// The residual at the doubling's `x` and the Newton-Hewer refinement of `x` (with
+/// `candidate` as the trial iterate): the residual reached, and the refinement steps,
+/// Smith steps and residual evaluations taken. Leaves the gain of the returned `x` in
+/// `w.k`.
+fn refine(
+    p: &Problem,
+    x: &mut Vec<f64>,
+    candidate: &mut Vec<f64>,
+    params: &DareParams,
+    w: &mut Work,
+    compensated: bool,
+) -> Result<(f64, usize, usize, usize), LinalgError> {
     let n = p.n;
     let nn = n * n;
-    let mut x = d.x;
-    let compensated = n <= params.compensated_up_to;
-    let mut residual = evaluate(p, &x, w, compensated)?;
+    let mut residual = evaluate(p, x, w, compensated)?;
     let mut residual_evaluations = 1;
     let mut smith_steps = 0;
-    let mut ac = vec![0.0; nn];
     let mut refinement_steps = 0;
     let refine_above = if compensated {
         params.refine_above
@@ -1273,40 +1629,45 @@ fn finish(
         // Newton-Hewer steps in defect-correction form, Delta = Ac' Delta Ac + R(X), each
         // kept only if it lowers the residual. Stability is checked once, at the end: a
         // step from a non-stabilizing X diverges to non-finite values and is rejected.
-        let mut delta = vec![0.0; nn];
-        let mut candidate = vec![0.0; nn];
-        let mut best_k = w.k.clone();
-        let mut best_res = w.res.clone();
+        let (mut delta, mut best_k, mut best_res) = (
+            std::mem::take(&mut w.delta),
+            std::mem::take(&mut w.best_k),
+            std::mem::take(&mut w.best_res),
+        );
+        zero_fill(&mut delta, nn);
+        zero_fill(candidate, nn);
+        refill(&mut best_k, &w.k);
+        refill(&mut best_res, &w.res);
         for _ in 0..params.max_refinement_steps {
-            closed_loop(&mut ac, p, &best_k);
+            closed_loop(&mut w.ac, p, &best_k);
             delta.copy_from_slice(&best_res);
             if compensated {
                 // The correction is tiny next to X: six correct digits of it are plenty.
-                smith_steps += smith_in_place(&mut delta, &ac, Op::T, n, 1e-6, &mut w.smith);
+                smith_steps += smith_in_place(&mut delta, &w.ac, Op::T, n, 1e-6, &mut w.smith);
             } else {
                 // Only its part above rounding in X matters: stop when the neglected
                 // tail is below a tenth of an ulp of X (in norm).
-                let abs_tol = f64::EPSILON * dense::norm1(&x, n, n);
+                let abs_tol = f64::EPSILON * dense::norm1(x, n, n);
                 smith_steps +=
-                    smith_symmetric_in_place(&mut delta, &ac, Op::T, n, abs_tol, &mut w.smith);
+                    smith_symmetric_in_place(&mut delta, &w.ac, Op::T, n, abs_tol, &mut w.smith);
             }
             // A correction below a quarter ulp of X changes nothing once added.
-            if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(&x, n, n) {
+            if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(x, n, n) {
                 break;
             }
             for (c, (x, d)) in candidate.iter_mut().zip(x.iter().zip(&delta)) {
                 *c = x + d;
             }
-            dense::symmetrize_in_place(&mut candidate, n);
+            dense::symmetrize_in_place(candidate, n);
             residual_evaluations += 1;
-            let r_new = match evaluate(p, &candidate, w, compensated) {
+            let r_new = match evaluate(p, candidate, w, compensated) {
                 Ok(r) => r,
                 Err(_) => break,
             };
             if !(r_new < residual) {
                 break;
             }
-            std::mem::swap(&mut x, &mut candidate);
+            std::mem::swap(x, candidate);
             best_k.copy_from_slice(&w.k);
             best_res.copy_from_slice(&w.res);
             residual = r_new;
@@ -1317,42 +1678,14 @@ fn finish(
         }
         // Restore the best state (evaluate may have overwritten w.k with a rejected step).
         w.k.copy_from_slice(&best_k);
+        (w.delta, w.best_k, w.best_res) = (delta, best_k, best_res);
     }
-    let mut eigs = Vec::with_capacity(n);
-    closed_loop(&mut ac, p, &w.k);
-    eig::eigenvalues_in_place(&mut eigs, &ac, n, &mut w.eig_work)?;
-    let limit = 1.0 - params.stability_margin;
-    let radius = |eigs: &[c64]| eigs.first().map_or(0.0, |e| e.norm());
-    if !(radius(&eigs) < limit) {
-        return Err(diagnose(p, t, eigs[0]));
-    }
-    if !(residual <= params.residual_tolerance) {
-        return Err(LinalgError::NoConvergence {
-            method: "dare (structure-preserving doubling)",
-            iterations: d.iterations,
-            residual,
-        });
-    }
-    let method = if refinement_steps > 0 {
-        DareMethod::DoublingWithNewtonRefinement
-    } else {
-        DareMethod::Doubling
-    };
-    Ok(DareSolution {
-        x: dense::to_mat(&x, n, n),
-        k: dense::to_mat(&w.k, p.m, n),
-        closed_loop_eigenvalues: eigs,
+    Ok((
         residual,
-        info: DareInfo {
-            method,
-            iterations: d.iterations,
-            low_rank_steps: d.low_rank_steps,
-            refinement_steps,
-            smith_steps,
-            residual_evaluations,
-            scaling: d.scaling,
-        },
-    })
+        refinement_steps,
+        smith_steps,
+        residual_evaluations,
+    ))
 }
 
 /// Names the mode that prevents a stabilizing solution.
@@ -2003,6 +2336,72 @@ mod tests {
         );
     }
 
+    /// The workspace is no part of a solution's value: solutions compare equal whatever
+    /// buffers they hold, a clone and `dare`'s result hold none, `dare_into` keeps them;
+    /// and solutions stay `Send + Sync` (the simulation shares designs across threads).
+    #[test]
+    fn the_workspace_is_not_part_of_the_value() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<DareSolution>();
+        send_sync::<DareWorkspace>();
+        let (a, b) = benchmark_system(12);
+        let (q, r) = (Mat::<f64>::identity(12, 12), Mat::<f64>::identity(3, 3));
+        let params = DareParams::default();
+        let solve = || {
+            dare(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
+            )
+        };
+        let fresh = solve().unwrap();
+        assert_eq!(format!("{:?}", fresh.workspace), "DareWorkspace(empty)");
+        let mut out = DareSolution::default();
+        dare_into(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+            &mut out,
+        )
+        .unwrap();
+        assert_eq!(
+            format!("{:?}", out.workspace),
+            "DareWorkspace(general path)"
+        );
+        assert_eq!(out, fresh);
+        let copy = out.clone();
+        assert_eq!(format!("{:?}", copy.workspace), "DareWorkspace(empty)");
+        assert_eq!(copy, out);
+        // The fixed-size path leaves the workspace as it is.
+        let small = |n: usize| {
+            let (a, b) = benchmark_system(n);
+            let q = Mat::<f64>::identity(n, n);
+            let r = Mat::<f64>::identity(b.ncols(), b.ncols());
+            (a, b, q, r)
+        };
+        let (a4, b4, q4, r4) = small(4);
+        dare_into(
+            a4.as_ref(),
+            b4.as_ref(),
+            q4.as_ref(),
+            r4.as_ref(),
+            None,
+            &params,
+            &mut out,
+        )
+        .unwrap();
+        assert_eq!(
+            format!("{:?}", out.workspace),
+            "DareWorkspace(general path)"
+        );
+    }
+
     #[test]
     fn info_counts_the_refinement_work() {
         // Orders 4 (the fixed-size path), 16 (converged by the doubling, so the plain
@@ -2134,7 +2533,7 @@ mod tests {
                 let want_x = &hk * c;
                 for (name, got, want) in [
                     ("a", dense::to_mat(&w.ak, n, n), &ak),
-                    ("x", dense::to_mat(&d.x, n, n), &want_x),
+                    ("x", dense::to_mat(&w.x, n, n), &want_x),
                     ("g", dense::to_mat(&w.gk, n, n), &prev_g),
                 ] {
                     let err = (&got - want).norm_l2() / want.norm_l2();

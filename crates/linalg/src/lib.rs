@@ -7,7 +7,8 @@
 //! - [`dare`]: the stabilizing solution of
 //!   $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$, verified, with
 //!   [`dare_condition`] for a condition estimate and a forward-error bound; [`dare_into`]
-//!   solves into an earlier solution's storage (no allocation up to order 8).
+//!   solves into an earlier solution's storage, its buffers included (no allocation up to
+//!   order 23).
 //! - [`stein`]: $X = A X A^T + Q$ for Schur-stable $A$.
 //! - [`eigenvalues`], [`spectral_radius`], [`symmetrize`], [`is_positive_definite`],
 //!   [`is_positive_semidefinite`].
@@ -45,7 +46,8 @@ mod small;
 mod stein;
 
 pub use dare::{
-    DareCondition, DareInfo, DareMethod, DareParams, DareSolution, dare, dare_condition, dare_into,
+    DareCondition, DareInfo, DareMethod, DareParams, DareSolution, DareWorkspace, dare,
+    dare_condition, dare_into,
 };
 pub use dense::end_faer_simd;
 pub use eig::eigenvalues;

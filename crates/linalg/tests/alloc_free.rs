@@ -120,3 +120,78 @@ fn dare_into_does_not_allocate_up_to_order_8() {
         }
     }
 }
+
+/// The general path (orders above 8) into a solution that has held one solve of the same
+/// shapes: no allocation up to order 23, and above only faer's Cholesky factorizations
+/// (the definiteness test of Q-hat, and M of the Woodbury steps of rank 24 or more), each
+/// allocating its factor and scratch. Over one to n / 2 inputs, with and without a cross
+/// weight, with an ill-conditioned R (the shifted problem), and with the Newton
+/// refinement running (order 64 with 32 inputs); every result has `dare`'s bits, and
+/// `dare` allocates no more than before the workspace existed (the counts of 20d4497).
+#[test]
+fn dare_into_reuses_the_general_workspace() {
+    let params = DareParams::default();
+    // (n, m, cross weight, ill-conditioned r): dare's allocations at 20d4497 and
+    // dare_into's into a used workspace.
+    let cases: [(usize, usize, bool, bool, usize, usize); 12] = [
+        (9, 1, false, false, 43, 0),
+        (9, 4, true, false, 35, 0),
+        (12, 2, false, true, 0, 0),
+        (12, 3, true, false, 46, 0),
+        (16, 4, false, false, 43, 0),
+        (16, 8, true, false, 39, 0),
+        (23, 5, true, false, 46, 0),
+        (24, 6, false, false, 45, 2),
+        (32, 16, true, false, 41, 2),
+        (48, 12, false, false, 46, 4),
+        (64, 16, true, false, 49, 4),
+        (64, 32, false, false, 46, 2),
+    ];
+    for (n, m, cross, shifted, before_dare, want_into) in cases {
+        let [a, b, q, mut r] = dare_system(n, m);
+        if shifted {
+            r[(m - 1, m - 1)] = 1e-10;
+        }
+        let s = Mat::<f64>::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
+        let s = cross.then_some(s.as_ref());
+        let what = format!("n = {n}, m = {m}, cross weight {cross}, shifted {shifted}");
+        let mut out = DareSolution::default();
+        let q3 = &q * 3.0;
+        // A problem of the same shapes first, so that every buffer is reused.
+        dare_into(
+            a.as_ref(),
+            b.as_ref(),
+            q3.as_ref(),
+            r.as_ref(),
+            s,
+            &params,
+            &mut out,
+        )
+        .unwrap();
+        let before = allocations();
+        dare_into(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            s,
+            &params,
+            &mut out,
+        )
+        .unwrap();
+        let into = allocations() - before;
+        let before = allocations();
+        let fresh = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params).unwrap();
+        let owned = allocations() - before;
+        assert_eq!(out, fresh, "{what}");
+        assert_eq!(into, want_into, "{what}");
+        if shifted {
+            assert!(owned > 0, "{what}");
+        } else {
+            assert!(owned <= before_dare, "{what}: dare allocates {owned}");
+        }
+        if n == 64 && m == 32 {
+            assert!(fresh.info.refinement_steps > 0, "{what}: {:?}", fresh.info);
+        }
+    }
+}

@@ -203,7 +203,8 @@ fn cross_weight_matches_the_eliminated_problem() {
 
 /// `dlqr_into` gives `dlqr`'s result in an earlier result's storage: on the paper's
 /// design with a sweep of input weights (no allocation at order 4), on a system of order
-/// 12 (the general solver) and back, with a cross weight, and through the errors.
+/// 12 (the general solver, which allocates nothing either once `out` holds its buffers)
+/// and back, with a cross weight, and through the errors.
 #[test]
 fn dlqr_into_matches_dlqr_and_does_not_allocate_at_the_papers_order() {
     let p = paper();
@@ -234,15 +235,15 @@ fn dlqr_into_matches_dlqr_and_does_not_allocate_at_the_papers_order() {
     let cross = Mat::from_fn(n, m, |_, _| rng.random_range(-0.05..0.05));
     let (qn, rn) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
     for nw in [None, Some(cross.as_ref())] {
-        dlqr_into(
-            a.as_ref(),
-            b.as_ref(),
-            qn.as_ref(),
-            rn.as_ref(),
-            nw,
-            &mut out,
-        )
-        .unwrap();
+        let run = |out: &mut lqg_control::Dlqr| {
+            dlqr_into(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw, out)
+        };
+        run(&mut out).unwrap();
+        // The general solver's buffers stay in `out`: the same shapes again allocate
+        // nothing.
+        let before = allocations();
+        run(&mut out).unwrap();
+        assert_eq!(allocations() - before, 0, "order 12, cross weight {nw:?}");
         assert_eq!(
             out,
             dlqr(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw).unwrap()

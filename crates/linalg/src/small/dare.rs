@@ -48,16 +48,7 @@ pub(crate) fn dare(
         x: Mat::zeros(n, n),
         k: Mat::zeros(m, n),
         closed_loop_eigenvalues: Vec::with_capacity(n),
-        residual: f64::NAN,
-        info: DareInfo {
-            method: DareMethod::Doubling,
-            iterations: 0,
-            low_rank_steps: 0,
-            refinement_steps: 0,
-            smith_steps: 0,
-            residual_evaluations: 0,
-            scaling: 1.0,
-        },
+        ..DareSolution::default()
     };
     solve_into(a, b, q, r, s, params, &mut out).map(|()| out)
 }

@@ -87,13 +87,7 @@ fn bench_dare(c: &mut Criterion) {
     });
     let mut group = c.benchmark_group("dare");
     for n in problem_file::SIZES {
-        let v = &problem_file::load(&format!("random_n{n}"));
-        let (a, b, q, r) = (
-            problem_file::mat(v, "a"),
-            problem_file::mat(v, "b"),
-            problem_file::mat(v, "q"),
-            problem_file::mat(v, "r"),
-        );
+        let [a, b, q, r] = random_dare(n);
         if n >= 128 {
             // Seconds a call: ten single-iteration samples instead of criterion's
             // 1 + 2 + ... + 10 iterations of linear sampling.
@@ -119,13 +113,7 @@ fn bench_dare(c: &mut Criterion) {
     // Cholesky factorizations at order 64.
     let mut group = c.benchmark_group("dare_into");
     for n in [16, 64] {
-        let v = &problem_file::load(&format!("random_n{n}"));
-        let (a, b, q, r) = (
-            problem_file::mat(v, "a"),
-            problem_file::mat(v, "b"),
-            problem_file::mat(v, "q"),
-            problem_file::mat(v, "r"),
-        );
+        let [a, b, q, r] = random_dare(n);
         let solve = |out: &mut DareSolution| {
             dare_into(
                 black_box(a.as_ref()),
@@ -143,6 +131,12 @@ fn bench_dare(c: &mut Criterion) {
         group.bench_function(format!("random_n{n}"), |bch| bch.iter(|| solve(&mut out)));
     }
     group.finish();
+}
+
+/// The DARE data `[a, b, q, r]` of the problem file `random_n{n}`.
+fn random_dare(n: usize) -> [Mat<f64>; 4] {
+    let v = &problem_file::load(&format!("random_n{n}"));
+    ["a", "b", "q", "r"].map(|name| problem_file::mat(v, name))
 }
 
 /// `A - B K` of the DARE `(a, b, q, r)`: the closed loop whose eigenvalues the solution

@@ -387,7 +387,9 @@ fn general(
 /// Freeing them after every call cost more than the allocations: at order 64 the freed
 /// buffers sat at the top of glibc's heap, which it trimmed and grew back on the next call
 /// (two `brk` calls and about 70 page faults a call), and `dare/random_n64` took 1.72-1.79
-/// ms against 1.31 ms with the cache (interleaved, best of 15 x 100 calls, a busy host).
+/// ms against 1.31 ms for the code before the workspace, which freed its buffers in
+/// another order and escaped the trimming by luck (interleaved, best of 15 x 100 calls, a
+/// busy host). With the cache, 3000 calls make 770 page faults (without it, 210 k).
 /// From order 128 on a call takes milliseconds, against which the allocations do not
 /// count, and keeping tens of megabytes a thread would.
 const SPARE_UP_TO: usize = 64;

@@ -126,8 +126,9 @@ fn dare_into_does_not_allocate_up_to_order_8() {
 /// (the definiteness test of Q-hat, and M of the Woodbury steps of rank 24 or more), each
 /// allocating its factor and scratch. Over one to n / 2 inputs, with and without a cross
 /// weight, with an ill-conditioned R (the shifted problem), and with the Newton
-/// refinement running (order 64 with 32 inputs); every result has `dare`'s bits, and
-/// `dare` allocates no more than before the workspace existed (the counts of 20d4497).
+/// refinement running (order 64 with 32 inputs). Every result has the bits of `dare` on a
+/// new thread (with none of the buffers an earlier solve left), and `dare` allocates no
+/// more than before the workspace existed (the counts of 20d4497).
 #[test]
 fn dare_into_reuses_the_general_workspace() {
     let params = DareParams::default();
@@ -183,7 +184,17 @@ fn dare_into_reuses_the_general_workspace() {
         let before = allocations();
         let fresh = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params).unwrap();
         let owned = allocations() - before;
-        assert_eq!(out, fresh, "{what}");
+        // `dare` on this thread reuses the thread's cached buffers too: the reference is
+        // solved on a new thread, whose buffers are all new.
+        let reference = std::thread::scope(|scope| {
+            scope
+                .spawn(|| dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params))
+                .join()
+                .expect("the reference solve does not panic")
+        })
+        .unwrap();
+        assert_eq!(out, reference, "{what}");
+        assert_eq!(fresh, reference, "{what}");
         assert_eq!(into, want_into, "{what}");
         if shifted {
             assert!(owned > 0, "{what}");

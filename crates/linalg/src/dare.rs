@@ -619,18 +619,6 @@ fn zero_fill(v: &mut Vec<f64>, len: usize) {
     v.resize(len, 0.0);
 }
 
-/// `v` holds a column-major copy of `a` (its storage reused when large enough).
-fn refill_from(v: &mut Vec<f64>, a: MatRef<'_, f64>) {
-    v.clear();
-    v.reserve(a.nrows() * a.ncols());
-    for j in 0..a.ncols() {
-        match a.col(j).try_as_col_major() {
-            Some(col) => v.extend_from_slice(col.as_slice()),
-            None => v.extend((0..a.nrows()).map(|i| a[(i, j)])),
-        }
-    }
-}
-
 impl Problem {
     fn new(
         a: MatRef<'_, f64>,
@@ -678,12 +666,12 @@ impl Problem {
         check::symmetric("q", q)?;
         check::symmetric("r", r)?;
         (self.n, self.m) = (n, m);
-        refill_from(&mut self.a, a);
-        refill_from(&mut self.b, b);
-        refill_from(&mut self.q, q);
-        refill_from(&mut self.r, r);
+        dense::copy_into(&mut self.a, a);
+        dense::copy_into(&mut self.b, b);
+        dense::copy_into(&mut self.q, q);
+        dense::copy_into(&mut self.r, r);
         match s {
-            Some(s) => refill_from(self.s.get_or_insert_with(Vec::new), s),
+            Some(s) => dense::copy_into(self.s.get_or_insert_with(Vec::new), s),
             None => self.s = None,
         }
         Ok(())
@@ -1536,16 +1524,11 @@ fn finish(
     let compensated = n <= params.compensated_up_to;
     let mut x = std::mem::take(&mut w.x);
     let mut candidate = std::mem::take(&mut w.candidate);
-    let result = refine(p, &mut x, &mut candidate, params, w, compensated);
-    // Back into the storage, whichever holds the accepted iterate.
-    let accepted = match result {
-        Ok(r) => r,
-        Err(e) => {
-            (w.x, w.candidate) = (x, candidate);
-            return Err(e);
-        }
-    };
-    let (residual, refinement_steps, smith_steps, residual_evaluations) = accepted;
+    let refined = refine(p, &mut x, &mut candidate, params, w, compensated);
+    // Back into the storage: `w.x` is now the accepted iterate (the refinement swaps the
+    // two when it accepts a step).
+    (w.x, w.candidate) = (x, candidate);
+    let (residual, refinement_steps, smith_steps, residual_evaluations) = refined?;
     let mut eigs = std::mem::take(&mut out.closed_loop_eigenvalues);
     eigs.clear();
     eigs.reserve(n);
@@ -1567,18 +1550,14 @@ fn finish(
         Ok(())
     });
     out.closed_loop_eigenvalues = eigs;
-    if let Err(e) = outcome {
-        (w.x, w.candidate) = (x, candidate);
-        return Err(e);
-    }
+    outcome?;
     let method = if refinement_steps > 0 {
         DareMethod::DoublingWithNewtonRefinement
     } else {
         DareMethod::Doubling
     };
-    copy_to_mat(&mut out.x, &x, n, n);
+    copy_to_mat(&mut out.x, &w.x, n, n);
     copy_to_mat(&mut out.k, &w.k, p.m, n);
-    (w.x, w.candidate) = (x, candidate);
     out.residual = residual;
     out.info = DareInfo {
         method,
@@ -1595,9 +1574,7 @@ fn finish(
 /// `dst` holds the `rows x cols` column-major `src`, its storage reused when it has that
 /// shape.
 fn copy_to_mat(dst: &mut Mat<f64>, src: &[f64], rows: usize, cols: usize) {
-    if dst.nrows() != rows || dst.ncols() != cols {
-        *dst = Mat::zeros(rows, cols);
-    }
+    dense::fit_mat(dst, rows, cols);
     for j in 0..cols {
         dst.col_as_slice_mut(j)
             .copy_from_slice(&src[j * rows..(j + 1) * rows]);

@@ -738,19 +738,34 @@ pub(crate) fn symmetrize_in_place(a: &mut [f64], n: usize) {
 
 /// Copies a faer view into a contiguous column-major vector.
 pub(crate) fn to_vec(a: MatRef<'_, f64>) -> Vec<f64> {
-    let mut v = Vec::with_capacity(a.nrows() * a.ncols());
+    let mut v = Vec::new();
+    copy_into(&mut v, a);
+    v
+}
+
+/// [`to_vec`] into `v`, whose storage is reused when large enough.
+pub(crate) fn copy_into(v: &mut Vec<f64>, a: MatRef<'_, f64>) {
+    v.clear();
+    v.reserve(a.nrows() * a.ncols());
     for j in 0..a.ncols() {
         match a.col(j).try_as_col_major() {
             Some(col) => v.extend_from_slice(col.as_slice()),
             None => v.extend((0..a.nrows()).map(|i| a[(i, j)])),
         }
     }
-    v
 }
 
 /// Builds an owned faer matrix from a contiguous column-major slice.
 pub(crate) fn to_mat(a: &[f64], rows: usize, cols: usize) -> faer::Mat<f64> {
     faer::Mat::from_fn(rows, cols, |i, j| a[i + j * rows])
+}
+
+/// `dst` becomes a `rows x cols` matrix: kept when it has that shape (its entries are
+/// then the caller's to overwrite), else replaced by zeros.
+pub(crate) fn fit_mat(dst: &mut faer::Mat<f64>, rows: usize, cols: usize) {
+    if dst.nrows() != rows || dst.ncols() != cols {
+        *dst = faer::Mat::zeros(rows, cols);
+    }
 }
 
 #[cfg(test)]

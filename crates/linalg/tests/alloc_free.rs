@@ -132,25 +132,27 @@ fn dare_into_does_not_allocate_up_to_order_8() {
 #[test]
 fn dare_into_reuses_the_general_workspace() {
     let params = DareParams::default();
-    // (n, m, cross weight, ill-conditioned r): dare's allocations at 20d4497 and
-    // dare_into's into a used workspace.
-    let cases: [(usize, usize, bool, bool, usize, usize); 12] = [
-        (9, 1, false, false, 43, 0),
-        (9, 4, true, false, 35, 0),
-        (12, 2, false, true, 0, 0),
-        (12, 3, true, false, 46, 0),
-        (16, 4, false, false, 43, 0),
-        (16, 8, true, false, 39, 0),
-        (23, 5, true, false, 46, 0),
-        (24, 6, false, false, 45, 2),
-        (32, 16, true, false, 41, 2),
-        (48, 12, false, false, 46, 4),
-        (64, 16, true, false, 49, 4),
-        (64, 32, false, false, 46, 2),
+    // (n, m, cross weight, ill-conditioned r): dare's allocations at 20d4497 (not
+    // counted for the shifted problem) and dare_into's into a used workspace.
+    let cases: [(usize, usize, bool, bool, Option<usize>, usize); 12] = [
+        (9, 1, false, false, Some(43), 0),
+        (9, 4, true, false, Some(35), 0),
+        (12, 2, false, true, None, 0),
+        (12, 3, true, false, Some(46), 0),
+        (16, 4, false, false, Some(43), 0),
+        (16, 8, true, false, Some(39), 0),
+        (23, 5, true, false, Some(46), 0),
+        (24, 6, false, false, Some(45), 2),
+        (32, 16, true, false, Some(41), 2),
+        (48, 12, false, false, Some(46), 4),
+        (64, 16, true, false, Some(49), 4),
+        (64, 32, false, false, Some(46), 2),
     ];
     for (n, m, cross, shifted, before_dare, want_into) in cases {
         let [a, b, q, mut r] = dare_system(n, m);
         if shifted {
+            // R = diag(1, 1e-10): the squared ratio of its Cholesky pivots, 1e-10, is
+            // below the 1e-8 from which `transform` shifts the problem.
             r[(m - 1, m - 1)] = 1e-10;
         }
         let s = Mat::<f64>::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
@@ -196,9 +198,9 @@ fn dare_into_reuses_the_general_workspace() {
         assert_eq!(out, reference, "{what}");
         assert_eq!(fresh, reference, "{what}");
         assert_eq!(into, want_into, "{what}");
-        if shifted {
-            assert!(owned > 0, "{what}");
-        } else {
+        // The counter is live: dare allocates at least its three results.
+        assert!(owned >= 3, "{what}");
+        if let Some(before_dare) = before_dare {
             assert!(owned <= before_dare, "{what}: dare allocates {owned}");
         }
         if n == 64 && m == 32 {

@@ -1188,15 +1188,11 @@ fn solve<const N: usize, const V: bool>(
     } else {
         DareMethod::Doubling
     };
-    if out.x.nrows() != N || out.x.ncols() != N {
-        out.x = Mat::zeros(N, N);
-    }
+    dense::fit_mat(&mut out.x, N, N);
     for (j, col) in x.iter().enumerate() {
         out.x.col_as_slice_mut(j).copy_from_slice(col);
     }
-    if out.k.nrows() != m || out.k.ncols() != N {
-        out.k = Mat::zeros(m, N);
-    }
+    dense::fit_mat(&mut out.k, m, N);
     for (j, col) in best.k.iter().enumerate() {
         out.k.col_as_slice_mut(j).copy_from_slice(&col[..m]);
     }

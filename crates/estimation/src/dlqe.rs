@@ -176,7 +176,7 @@ pub fn dlqe(
 /// of the same shapes (the same `g`, `n` present or not), the call makes no heap
 /// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver keeps
 /// its buffers in `out` and allocates as [`lqg_linalg::dare_into`] does (nothing up to
-/// order 23); the input checks of `q` and `r` allocate a vector above order 8
+/// order 160); the input checks of `q` and `r` allocate a vector above order 8
 /// ([`lqg_linalg::is_positive_semidefinite`]).
 ///
 /// # Errors

@@ -109,8 +109,7 @@ fn bench_dare(c: &mut Criterion) {
     }
     group.finish();
     // The same solves into an earlier solution of the same shapes, which keeps the general
-    // solver's buffers: no allocation of the solver's own at order 16, only faer's
-    // Cholesky factorizations at order 64.
+    // solver's buffers: no allocation at orders 16 and 64.
     let mut group = c.benchmark_group("dare_into");
     for n in [16, 64] {
         let [a, b, q, r] = random_dare(n);

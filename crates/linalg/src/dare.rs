@@ -299,14 +299,13 @@ pub fn dare(
 ///
 /// For repeated solves in a loop (parameter sweeps, gain scheduling, a real-time loop that
 /// must not allocate): with `out` from an earlier solve of the same shapes, the call makes
-/// no heap allocation up to order 23; [`dare`] allocates its three results.
+/// no heap allocation up to order 160; [`dare`] allocates its three results.
 /// - Up to order 8 the fixed-size path needs no buffers.
 /// - Above, or when the fixed-size path declines the problem (see [`dare`]'s errors), the
 ///   general solver keeps its buffers in `out.workspace` (a [`DareWorkspace`], created by
-///   the first such solve into `out`, replaced when the shapes change) and reuses them.
-///   From order 24 on, faer's Cholesky factorizations allocate their own factor and
-///   scratch: two allocations a call, four while Woodbury steps of rank 24 or more run.
-///   A buffer also grows when a solve takes a step (a Woodbury step of higher rank, a
+///   the first such solve into `out`, replaced when the shapes change) and reuses them,
+///   faer's LU and Cholesky factorizations' (from orders 10 and 24 on) included. A
+///   buffer grows when a solve takes a step (a Woodbury step of higher rank, a
 ///   Newton step) that the earlier solves into `out` did not take.
 /// - Above order 160 the closed-loop eigenvalues come from faer, which allocates.
 ///
@@ -868,6 +867,9 @@ struct Work {
     low_rank_p: Vec<f64>,
     low_rank_m: Vec<f64>,
     low_rank_l: Vec<f64>,
+    /// faer's Cholesky factorizations from [`FAER_THRESHOLD`] on: of $\hat Q$ (the
+    /// definiteness test of the doubling's early stop) and of $M$ in the Woodbury steps.
+    llt: dense::LargeLlt,
     // The refinement and the verification (n x n unless noted).
     ac: Vec<f64>,
     delta: Vec<f64>,
@@ -909,6 +911,7 @@ impl Work {
             low_rank_p: Vec::new(),
             low_rank_m: Vec::new(),
             low_rank_l: Vec::new(),
+            llt: dense::LargeLlt::default(),
             ac: vec![0.0; nn],
             delta: Vec::new(),
             candidate: Vec::new(),
@@ -966,7 +969,7 @@ fn doubling(
     // residual exceeds 1e-14, it stops once the next step would change H by less than
     // `HANDOVER_TO_NEWTON` and leaves the last digits to the quadratically convergent
     // Newton refinement (from a relative error near 1e-11 one step reaches rounding).
-    let early_stop = positive_definite(&t.q, n, &mut w.t1);
+    let early_stop = positive_definite(&t.q, n, &mut w.t1, &mut w.llt);
     // Only when the plain residual drives the refinement: with the compensated one the
     // doubling runs to its own convergence (the refinement then starts from there).
     let newton_follows = params.max_refinement_steps > 0
@@ -1003,6 +1006,7 @@ fn doubling(
                 &w.hk,
                 n,
                 [&mut w.low_rank_p, &mut w.low_rank_m, &mut w.low_rank_l],
+                &mut w.llt,
             )
         });
         // Y1 = (I + G H)^{-1} A. G's update (in the general step with Y2 = W^{-1} G)
@@ -1121,6 +1125,7 @@ impl<'a> LowRankStep<'a> {
         h: &[f64],
         n: usize,
         [p, mm, l]: [&'a mut Vec<f64>; 3],
+        large: &'a mut dense::LargeLlt,
     ) -> Option<Self> {
         zero_fill(p, n * r);
         dense::gemm(p, false, 1.0, h, Op::N, f, Op::N, n, r, n);
@@ -1130,7 +1135,7 @@ impl<'a> LowRankStep<'a> {
             mm[i + i * r] += 1.0;
         }
         dense::symmetrize_in_place(mm, r);
-        let m = SpdSolver::new(mm, r, l)?;
+        let m = SpdSolver::new(mm, r, l, large)?;
         Some(Self { f, r, p, m })
     }
 
@@ -1171,23 +1176,26 @@ impl<'a> LowRankStep<'a> {
 }
 
 /// Cholesky solver of a small symmetric positive definite system: our kernels below
-/// [`FAER_THRESHOLD`], faer's from it on.
+/// [`FAER_THRESHOLD`], faer's from it on (in the workspace's [`dense::LargeLlt`]).
 enum SpdSolver<'a> {
     Small { l: &'a [f64], m: usize },
-    Large(faer::linalg::solvers::Llt<f64>),
+    Large(MatRef<'a, f64>),
 }
 
 impl<'a> SpdSolver<'a> {
-    /// Factors `a`, into `l` below [`FAER_THRESHOLD`].
-    fn new(a: &[f64], m: usize, l: &'a mut Vec<f64>) -> Option<Self> {
+    /// Factors `a`, into `l` below [`FAER_THRESHOLD`], into `large` from it on.
+    fn new(
+        a: &[f64],
+        m: usize,
+        l: &'a mut Vec<f64>,
+        large: &'a mut dense::LargeLlt,
+    ) -> Option<Self> {
         if m < FAER_THRESHOLD {
             zero_fill(l, m * m);
             dense::cholesky(l, a, m).ok()?;
             Some(Self::Small { l, m })
         } else {
-            let llt = MatRef::from_column_major_slice(a, m, m).llt(faer::Side::Lower);
-            dense::end_faer_simd();
-            llt.ok().map(Self::Large)
+            large.factor(a, m).map(Self::Large)
         }
     }
 
@@ -1195,15 +1203,7 @@ impl<'a> SpdSolver<'a> {
     fn solve_lower_in_place(&self, b: &mut [f64], nrhs: usize) {
         match self {
             Self::Small { l, m } => solve_lower(l, *m, b, nrhs),
-            Self::Large(llt) => {
-                let m = llt.L().nrows();
-                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-                    llt.L(),
-                    faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
-                    faer::Par::Seq,
-                );
-                dense::end_faer_simd();
-            }
+            Self::Large(l) => dense::llt_solve_in_place(*l, b, nrhs, false),
         }
     }
 
@@ -1214,14 +1214,7 @@ impl<'a> SpdSolver<'a> {
                 dense::solve_lower_in_place(l, *m, b, nrhs);
                 dense::solve_lower_transpose_in_place(l, *m, b, nrhs);
             }
-            Self::Large(llt) => {
-                let m = llt.L().nrows();
-                faer::linalg::solvers::Solve::solve_in_place(
-                    llt,
-                    faer::MatMut::from_column_major_slice_mut(b, m, nrhs),
-                );
-                dense::end_faer_simd();
-            }
+            Self::Large(l) => dense::llt_solve_in_place(*l, b, nrhs, true),
         }
     }
 }
@@ -1254,16 +1247,18 @@ const HANDOVER_FROM: usize = 64;
 const LOW_RANK_FROM: usize = crate::small::MAX_ORDER + 1;
 
 /// Whether the symmetric `n x n` matrix `q` has a Cholesky factorization (is positive
-/// definite); `scratch` (`n x n`) is overwritten for small orders.
-fn positive_definite(q: &[f64], n: usize, scratch: &mut [f64]) -> bool {
+/// definite); `scratch` (`n x n`) is overwritten for small orders, `large` holds faer's
+/// factorization from [`FAER_THRESHOLD`] on.
+fn positive_definite(
+    q: &[f64],
+    n: usize,
+    scratch: &mut [f64],
+    large: &mut dense::LargeLlt,
+) -> bool {
     if n < FAER_THRESHOLD {
         dense::cholesky(&mut scratch[..n * n], q, n).is_ok()
     } else {
-        let definite = MatRef::from_column_major_slice(q, n, n)
-            .llt(faer::Side::Lower)
-            .is_ok();
-        dense::end_faer_simd();
-        definite
+        large.factor(q, n).is_some()
     }
 }
 

@@ -6,7 +6,8 @@
 //! dominates on 4x4 matrices (see `docs/performance.md`); from [`GEMM_FAER_FROM`]
 //! (products) and [`LU_FAER_FROM`] (LU) on, the kernels hand zero-copy views to faer, and
 //! the other order-dependent choices of the crate switch at [`FAER_THRESHOLD`]. Nothing
-//! here allocates except the large-size LU path, which owns faer's factorization.
+//! here allocates except the large-size LU and Cholesky paths, which own faer's
+//! factorizations and grow their buffers once.
 
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -531,6 +532,105 @@ fn factor_core(lu: &mut [f64], piv: &mut [usize], n: usize) -> f64 {
     } else {
         0.0
     }
+}
+
+/// faer's Cholesky factorization (`llt::factor::cholesky_in_place`, sequential, default
+/// parameters and no regularization: the arithmetic of `Llt::new(a, Side::Lower)`) in
+/// buffers this value keeps, for the orders from [`FAER_THRESHOLD`] on: factoring again at
+/// an order factored before allocates nothing.
+///
+/// Each order gets its own factor storage, a `Mat::zeros` as `Llt::new` allocates it, so
+/// that the memory layout the kernels see (stride and alignment) depends on the order
+/// alone and not on what the buffers held before: the same bits as `Llt::new`, whatever
+/// ran earlier. The orders a DARE factors at are few (its order, and the ranks of the
+/// Woodbury steps, which double from step to step).
+#[derive(Default)]
+pub(crate) struct LargeLlt {
+    factors: Vec<faer::Mat<f64>>,
+    scratch: Option<faer::dyn_stack::MemBuffer>,
+    scratch_for: usize,
+}
+
+impl core::fmt::Debug for LargeLlt {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("LargeLlt")
+            .field(
+                "orders",
+                &self.factors.iter().map(|l| l.nrows()).collect::<Vec<_>>(),
+            )
+            .finish_non_exhaustive()
+    }
+}
+
+impl LargeLlt {
+    /// Factors the symmetric `n x n` matrix `a` (its lower triangle is read) as
+    /// $A = L L^T$; `None` when faer finds it not positive definite (the verdict of
+    /// `Llt::new`).
+    pub(crate) fn factor(&mut self, a: &[f64], n: usize) -> Option<MatRef<'_, f64>> {
+        use faer::linalg::cholesky::llt::factor;
+        let at = match self.factors.iter().position(|l| l.nrows() == n) {
+            Some(at) => at,
+            None => {
+                self.factors.push(faer::Mat::zeros(n, n));
+                self.factors.len() - 1
+            }
+        };
+        if self.scratch.is_none() || self.scratch_for < n {
+            self.scratch = Some(faer::dyn_stack::MemBuffer::new(
+                factor::cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default()),
+            ));
+            self.scratch_for = n;
+        }
+        let l = &mut self.factors[at];
+        let src = MatRef::from_column_major_slice(&a[..n * n], n, n);
+        // As `Llt::new`: the lower triangle on zeros above the diagonal.
+        for j in 0..n {
+            let col = l.col_as_slice_mut(j);
+            col[..j].fill(0.0);
+            for (i, x) in col.iter_mut().enumerate().skip(j) {
+                *x = src[(i, j)];
+            }
+        }
+        let stack = faer::dyn_stack::MemStack::new(self.scratch.as_mut()?);
+        let definite = factor::cholesky_in_place(
+            l.as_mut(),
+            Default::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        )
+        .is_ok();
+        end_faer_simd();
+        if !definite {
+            return None;
+        }
+        // As `Llt::new`: the strict upper triangle cleared after the factorization too.
+        for j in 1..n {
+            l.col_as_slice_mut(j)[..j].fill(0.0);
+        }
+        Some(self.factors[at].as_ref())
+    }
+}
+
+/// Overwrites the `n x nrhs` matrix `b` with $L^{-1} b$, or with $(L L^T)^{-1} b$ when
+/// `full`, for a factor `l` of [`LargeLlt::factor`]: faer's triangular solves, sequential
+/// (those of `Llt`'s `solve_in_place`). No allocation.
+pub(crate) fn llt_solve_in_place(l: MatRef<'_, f64>, b: &mut [f64], nrhs: usize, full: bool) {
+    let n = l.nrows();
+    let b = MatMut::from_column_major_slice_mut(b, n, nrhs);
+    if full {
+        let stack = faer::dyn_stack::MemStack::new(&mut []);
+        faer::linalg::cholesky::llt::solve::solve_in_place_with_conj(
+            l,
+            faer::Conj::No,
+            b,
+            Par::Seq,
+            stack,
+        );
+    } else {
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, b, Par::Seq);
+    }
+    end_faer_simd();
 }
 
 /// Cholesky factor of a symmetric matrix, or the index and value of the first pivot that

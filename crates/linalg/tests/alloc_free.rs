@@ -122,33 +122,37 @@ fn dare_into_does_not_allocate_up_to_order_8() {
 }
 
 /// The general path (orders above 8) into a solution that has held one solve of the same
-/// shapes: no allocation up to order 23, and above only faer's Cholesky factorizations
-/// (the definiteness test of Q-hat, and M of the Woodbury steps of rank 24 or more), each
-/// allocating its factor and scratch. Over one to n / 2 inputs, with and without a cross
-/// weight, with an ill-conditioned R (the shifted problem), and with the Newton
-/// refinement running (order 64 with 32 inputs). Every result has the bits of `dare` on a
-/// new thread (with none of the buffers an earlier solve left), and `dare` allocates no
-/// more than before the workspace existed (the counts of 20d4497).
+/// shapes makes no allocation, up to order 160 (above, faer's eigenvalues allocate): the
+/// factorizations too keep their buffers in the workspace (faer's Cholesky
+/// factorizations, from order 24 on, of Q-hat and of M in the Woodbury steps of rank 24
+/// or more, allocated 2 or 4 times a call before 2026-12-22). Over one to n / 2 inputs,
+/// with and without a cross weight, with an ill-conditioned R (the shifted problem), and
+/// with the Newton refinement running (order 64 with 32 inputs). Every result has the bits of `dare` on a new thread
+/// (with none of the buffers an earlier solve left), and `dare` allocates no more than
+/// before the workspace existed (the counts of 20d4497).
 #[test]
 fn dare_into_reuses_the_general_workspace() {
     let params = DareParams::default();
     // (n, m, cross weight, ill-conditioned r): dare's allocations at 20d4497 (not
-    // counted for the shifted problem) and dare_into's into a used workspace.
-    let cases: [(usize, usize, bool, bool, Option<usize>, usize); 12] = [
-        (9, 1, false, false, Some(43), 0),
-        (9, 4, true, false, Some(35), 0),
-        (12, 2, false, true, None, 0),
-        (12, 3, true, false, Some(46), 0),
-        (16, 4, false, false, Some(43), 0),
-        (16, 8, true, false, Some(39), 0),
-        (23, 5, true, false, Some(46), 0),
-        (24, 6, false, false, Some(45), 2),
-        (32, 16, true, false, Some(41), 2),
-        (48, 12, false, false, Some(46), 4),
-        (64, 16, true, false, Some(49), 4),
-        (64, 32, false, false, Some(46), 2),
+    // counted for the shifted problem and above order 64).
+    let cases: [(usize, usize, bool, bool, Option<usize>); 15] = [
+        (9, 1, false, false, Some(43)),
+        (9, 4, true, false, Some(35)),
+        (12, 2, false, true, None),
+        (12, 3, true, false, Some(46)),
+        (16, 4, false, false, Some(43)),
+        (16, 8, true, false, Some(39)),
+        (23, 5, true, false, Some(46)),
+        (24, 6, false, false, Some(45)),
+        (32, 16, true, false, Some(41)),
+        (48, 12, false, false, Some(46)),
+        (64, 16, true, false, Some(49)),
+        (64, 32, false, false, Some(46)),
+        (96, 24, false, true, None),
+        (128, 32, true, false, None),
+        (160, 40, false, false, None),
     ];
-    for (n, m, cross, shifted, before_dare, want_into) in cases {
+    for (n, m, cross, shifted, before_dare) in cases {
         let [a, b, q, mut r] = dare_system(n, m);
         if shifted {
             // R = diag(1, 1e-10): the squared ratio of its Cholesky pivots, 1e-10, is
@@ -197,7 +201,7 @@ fn dare_into_reuses_the_general_workspace() {
         .unwrap();
         assert_eq!(out, reference, "{what}");
         assert_eq!(fresh, reference, "{what}");
-        assert_eq!(into, want_into, "{what}");
+        assert_eq!(into, 0, "{what}");
         // The counter is live: dare allocates at least its three results.
         assert!(owned >= 3, "{what}");
         if let Some(before_dare) = before_dare {

@@ -7,8 +7,11 @@ use faer::Mat;
 use lqg_linalg::{
     DareParams, DareSolution, dare, dare_into, expm, expm_into, is_positive_definite,
 };
+mod common;
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
+
+use common::dare_system;
 
 use counting_alloc::{CountingAlloc, allocations};
 
@@ -57,23 +60,6 @@ fn positive_definite_check_allocates_only_above_order_8() {
         assert_eq!(answers, (true, false), "n = {n}");
         assert_eq!(count, if n <= 8 { 0 } else { 2 }, "n = {n}");
     }
-}
-
-/// A stabilizable, detectable system of order `n` with `m` inputs, entries from a formula
-/// (spectral radius of `a` above one for `n >= 2`), `q` positive definite, `r = I`.
-fn dare_system(n: usize, m: usize) -> [Mat<f64>; 4] {
-    let a = Mat::<f64>::from_fn(n, n, |i, j| {
-        1.4 * (0.3 + 1.7 * (i * n + j) as f64).sin() / (n as f64).sqrt()
-    });
-    let b = Mat::<f64>::from_fn(n, m, |i, j| (1.1 + 0.9 * (i * m + j) as f64).cos());
-    let q = Mat::<f64>::from_fn(n, n, |i, j| {
-        if i == j {
-            2.0
-        } else {
-            0.3 / (1 + i + j) as f64
-        }
-    });
-    [a, b, q, Mat::identity(m, m)]
 }
 
 /// Orders 1 to 8 with one to `n` inputs: with an earlier solution's storage of the right

@@ -18,22 +18,9 @@ use lqg_linalg::{
     spectral_radius, stein, symmetrize,
 };
 
-/// A seeded-formula system of order `n` with `m` inputs and `Q` definite (as in
-/// `alloc_free.rs`), open-loop unstable.
-fn system(n: usize, m: usize) -> [Mat<f64>; 4] {
-    let a = Mat::<f64>::from_fn(n, n, |i, j| {
-        1.4 * (0.3 + 1.7 * (i * n + j) as f64).sin() / (n as f64).sqrt()
-    });
-    let b = Mat::<f64>::from_fn(n, m, |i, j| (1.1 + 0.9 * (i * m + j) as f64).cos());
-    let q = Mat::<f64>::from_fn(n, n, |i, j| {
-        if i == j {
-            2.0
-        } else {
-            0.3 / (1 + i + j) as f64
-        }
-    });
-    [a, b, q, Mat::identity(m, m)]
-}
+mod common;
+
+use common::dare_system;
 
 #[test]
 fn no_routine_reads_faers_global_parallelism() {
@@ -64,7 +51,7 @@ fn no_routine_reads_faers_global_parallelism() {
         (64, 32, false, false),
         (100, 25, false, true),
     ] {
-        let [a, b, q, mut r] = system(n, m);
+        let [a, b, q, mut r] = dare_system(n, m);
         if shifted {
             r[(m - 1, m - 1)] = 1e-10;
         }
@@ -95,7 +82,7 @@ fn no_routine_reads_faers_global_parallelism() {
     }
     // R singular: the definiteness check of R runs faer's symmetric eigensolver. A
     // semidefinite R is solved (by the shift), an indefinite one rejected.
-    let [a, b, q, _] = system(30, 2);
+    let [a, b, q, _] = dare_system(30, 2);
     for (r22, ok) in [(0.0, true), (-1.0, false)] {
         let r = Mat::<f64>::from_fn(2, 2, |i, j| match (i, j) {
             (0, 0) => 1.0,
@@ -146,7 +133,7 @@ fn no_routine_reads_faers_global_parallelism() {
     }
 
     for n in [5, 50, 170] {
-        let [a, _, q, _] = system(n, 1);
+        let [a, _, q, _] = dare_system(n, 1);
         assert_eq!(eigenvalues(a.as_ref()).unwrap().len(), n);
         let rho = spectral_radius(a.as_ref()).unwrap();
         let mut stable = a.clone();

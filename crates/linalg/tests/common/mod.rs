@@ -1,5 +1,5 @@
-//! Shared helpers of the fixture tests: reading `tests/fixtures/*.json` (written by
-//! `scripts/oracles/*.py`, see `scripts/oracles/README.md`).
+//! Shared helpers of the tests: reading `tests/fixtures/*.json` (written by
+//! `scripts/oracles/*.py`, see `scripts/oracles/README.md`), and a formula-defined DARE.
 #![allow(dead_code)]
 
 use faer::Mat;
@@ -50,4 +50,21 @@ pub fn rel_err_1(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     let nb = norm1(b);
     let d = norm1(&(a - b));
     if nb == 0.0 { d } else { d / nb }
+}
+
+/// A stabilizable, detectable system of order `n` with `m` inputs, entries from a formula
+/// (spectral radius of `a` above one for `n >= 2`), `q` positive definite, `r = I`.
+pub fn dare_system(n: usize, m: usize) -> [Mat<f64>; 4] {
+    let a = Mat::<f64>::from_fn(n, n, |i, j| {
+        1.4 * (0.3 + 1.7 * (i * n + j) as f64).sin() / (n as f64).sqrt()
+    });
+    let b = Mat::<f64>::from_fn(n, m, |i, j| (1.1 + 0.9 * (i * m + j) as f64).cos());
+    let q = Mat::<f64>::from_fn(n, n, |i, j| {
+        if i == j {
+            2.0
+        } else {
+            0.3 / (1 + i + j) as f64
+        }
+    });
+    [a, b, q, Mat::identity(m, m)]
 }

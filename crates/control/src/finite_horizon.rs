@@ -3,8 +3,7 @@
 
 use crate::dense::mul;
 use crate::{ControlError, check};
-use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
 use lqg_linalg::symmetrize;
 
 /// Time-varying gains and cost-to-go matrices of the finite-horizon LQR
@@ -262,19 +261,19 @@ fn backward(
         let sb = mul(s.as_ref(), b);
         let mut h = r.to_owned() + mul(b.transpose(), sb.as_ref());
         symmetrize(h.as_mut())?;
-        let llt = h
-            .llt(Side::Lower)
-            .map_err(|_| ControlError::NotPositiveDefinite {
+        let llt = lqg_linalg::seq::Cholesky::new(h.as_ref()).ok_or(
+            ControlError::NotPositiveDefinite {
                 name: "r + b's(k+1)b",
-            })?;
-        let l = llt.solve(mul(sb.transpose(), a));
+            },
+        )?;
+        let l = llt.solve(mul(sb.transpose(), a).as_ref());
         let ac = a.to_owned() - mul(b, l.as_ref());
         if let Some((x_ref, u_ref)) = refs {
             // d = A x_ref(k) + B u_ref(k) - x_ref(k+1); z = S(k+1) d + p(k+1).
             let d =
                 mul(a, x_ref.subcols(k, 1)) + mul(b, u_ref.subcols(k, 1)) - x_ref.subcols(k + 1, 1);
             let z = mul(s.as_ref(), d.as_ref()) + p.as_ref().subcols(k + 1, 1);
-            let vk = -llt.solve(mul(b.transpose(), z.as_ref()));
+            let vk = -llt.solve(mul(b.transpose(), z.as_ref()).as_ref());
             let pk = mul(ac.transpose(), z.as_ref());
             v.as_mut().subcols_mut(k, 1).copy_from(&vk);
             p.as_mut().subcols_mut(k, 1).copy_from(&pk);

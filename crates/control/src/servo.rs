@@ -3,7 +3,6 @@
 
 use crate::dense::mul;
 use crate::{ControlError, check};
-use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
 /// Largest relative residual $\|M z - b\| / (\|M\|_F \|z\| + \|b\|)$ accepted as an exact
@@ -141,19 +140,19 @@ impl ServoMap {
             (false, false) => dr.map_or(0.0, |d| d[(i - n, j - n)]),
         });
         let rhs = Mat::from_fn(rows, p, |i, j| if i == n + j { 1.0 } else { 0.0 });
-        let svd = big.svd().map_err(|_| ControlError::UnreachableTarget {
+        let svd = lqg_linalg::seq::svd(big.as_ref()).ok_or(ControlError::UnreachableTarget {
             residual: f64::NAN,
             tolerance: SERVO_RESIDUAL_TOLERANCE,
         })?;
-        let sv = svd.S().column_vector();
-        let smax = (0..sv.nrows()).map(|i| sv[i]).fold(0.0f64, f64::max);
+        let sv = &svd.s;
+        let smax = sv.iter().copied().fold(0.0f64, f64::max);
         let tol = rows.max(cols) as f64 * f64::EPSILON * smax;
-        let rank = (0..sv.nrows()).filter(|&i| sv[i] > tol).count();
+        let rank = sv.iter().filter(|&&s| s > tol).count();
         let map = if rows == cols && rank == cols {
-            big.partial_piv_lu().solve(rhs.as_ref())
+            lqg_linalg::seq::Lu::new(big.as_ref()).solve(rhs.as_ref())
         } else {
             // T = V S^+ U^T [0; I] over the singular values above the tolerance.
-            let (u, v) = (svd.U(), svd.V());
+            let (u, v) = (&svd.u, &svd.v);
             let mut t = Mat::zeros(cols, p);
             for k in 0..rank {
                 for j in 0..p {

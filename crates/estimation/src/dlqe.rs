@@ -5,7 +5,7 @@
 use crate::dense::{backward_solve_t, cholesky, forward_solve};
 use crate::{EstimationError, check};
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatMut, MatRef, c64, get_global_parallelism};
+use faer::{Accum, Mat, MatMut, MatRef, Par, c64};
 use lqg_linalg::{
     DareInfo, DareParams, DareSolution, DareWorkspace, LinalgError, Obstruction, dare, dare_into,
 };
@@ -333,7 +333,7 @@ impl DualWeights {
         q: MatRef<'_, f64>,
         n: Option<MatRef<'_, f64>>,
     ) -> Result<(), EstimationError> {
-        let par = get_global_parallelism();
+        let par = Par::Seq;
         self.has_gqg = match g {
             Some(g) if !is_identity(g) => {
                 fit(&mut self.gq, g.nrows(), q.ncols());
@@ -401,7 +401,7 @@ fn gains(
     out: &mut Dlqe,
 ) -> Result<(), EstimationError> {
     let (nx, p) = (a.nrows(), c.nrows());
-    let par = get_global_parallelism();
+    let par = Par::Seq;
     let pm = out.a_priori_covariance.as_ref();
     fit(&mut out.predictor_gain, nx, p);
     matmul(

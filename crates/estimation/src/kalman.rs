@@ -7,6 +7,7 @@ use crate::dense::{
 use crate::filtering::expect_len;
 use crate::{EstimationError, Observer, check};
 use faer::{Mat, MatRef};
+use lqg_linalg::seq;
 
 /// The model of a [`KalmanFilter`], borrowed for validation in
 /// [`KalmanFilter::new`] and copied there:
@@ -314,7 +315,7 @@ impl KalmanFilter {
         check::vector("x0", x0, n, "states of f")?;
         check::covariance("p0", p0, n, "the states of f", check::positive_semidefinite)?;
         let mut qx: Mat<f64> = match noise_input {
-            Some(h) => h * q * h.transpose(),
+            Some(h) => seq::matmul(seq::matmul(h, q).as_ref(), h.transpose()),
             None => q.to_owned(),
         };
         lqg_linalg::symmetrize(qx.as_mut())?;

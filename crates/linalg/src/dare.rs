@@ -1727,40 +1727,11 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
     }
 }
 
-/// The smallest singular value of `a` (infinite when the SVD fails): faer's `svd`
-/// without vectors, sequential (`MatRef::singular_values` would read faer's global
-/// parallelism).
+/// The smallest singular value of `a` (infinite when the SVD fails).
 fn min_singular_value(a: Mat<c64>) -> f64 {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::svd::{self, ComputeSvdVectors};
-    let (rows, cols) = (a.nrows(), a.ncols());
-    let mut s = faer::diag::Diag::<c64>::zeros(rows.min(cols));
-    let mut buf = MemBuffer::new(svd::svd_scratch::<c64>(
-        rows,
-        cols,
-        ComputeSvdVectors::No,
-        ComputeSvdVectors::No,
-        faer::Par::Seq,
-        Default::default(),
-    ));
-    let done = svd::svd(
-        a.as_ref(),
-        s.as_mut(),
-        None,
-        None,
-        faer::Par::Seq,
-        MemStack::new(&mut buf),
-        Default::default(),
-    );
-    dense::end_faer_simd();
-    match done {
-        Ok(()) => s
-            .column_vector()
-            .iter()
-            .map(|x| x.re)
-            .fold(f64::INFINITY, f64::min),
-        Err(_) => f64::INFINITY,
-    }
+    crate::seq::singular_values(a.as_ref()).map_or(f64::INFINITY, |s| {
+        s.iter().copied().fold(f64::INFINITY, f64::min)
+    })
 }
 
 /// Estimate of $\|\Omega^{-1}\|_1$, $\Omega(Z) = Z - A_c^T Z A_c$ on $n^2$-vectors, by

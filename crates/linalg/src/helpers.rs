@@ -1,7 +1,7 @@
 //! Small helpers the other crates share: symmetric part, definiteness tests, spectral radius.
 
 use crate::{LinalgError, check, dense, eig};
-use faer::{MatMut, MatRef, Par};
+use faer::{MatMut, MatRef};
 
 /// Replaces the square matrix `a` by its symmetric part $(A + A^T)/2$.
 ///
@@ -83,7 +83,7 @@ pub fn is_positive_definite(a: MatRef<'_, f64>) -> bool {
 /// matrix.
 ///
 /// # Algorithm
-/// Symmetric eigenvalues (faer's self-adjoint eigensolver).
+/// Symmetric eigenvalues (faer's self-adjoint eigensolver, [`crate::seq`]).
 ///
 /// ```
 /// use faer::mat;
@@ -97,39 +97,12 @@ pub fn is_positive_semidefinite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    let Some(eigs) = symmetric_eigenvalues(a) else {
+    let Some(eigs) = crate::seq::symmetric_eigenvalues(a) else {
         return false;
     };
     let top = eigs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let tol = 100.0 * n as f64 * f64::EPSILON * top;
     eigs.iter().all(|&v| v >= -tol)
-}
-
-/// The eigenvalues of the symmetric `a` (its lower triangle), by faer's self-adjoint
-/// eigensolver run sequentially (`MatRef::self_adjoint_eigenvalues` would read faer's
-/// global parallelism); `None` when it fails.
-fn symmetric_eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::evd::{self, ComputeEigenvectors};
-    let n = a.nrows();
-    let mut s = faer::diag::Diag::<f64>::zeros(n);
-    let mut buf = MemBuffer::new(evd::self_adjoint_evd_scratch::<f64>(
-        n,
-        ComputeEigenvectors::No,
-        Par::Seq,
-        Default::default(),
-    ));
-    let done = evd::self_adjoint_evd(
-        a,
-        s.as_mut(),
-        None,
-        Par::Seq,
-        MemStack::new(&mut buf),
-        Default::default(),
-    );
-    dense::end_faer_simd();
-    done.ok()?;
-    Some(s.column_vector().iter().copied().collect())
 }
 
 /// Spectral radius $\rho(A) = \max_i |\lambda_i(A)|$; below one means Schur stable.

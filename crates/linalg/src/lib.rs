@@ -12,6 +12,9 @@
 //! - [`stein`]: $X = A X A^T + Q$ for Schur-stable $A$.
 //! - [`eigenvalues`], [`spectral_radius`], [`symmetrize`], [`is_positive_definite`],
 //!   [`is_positive_semidefinite`].
+//! - [`seq`]: faer's products and decompositions (SVD, symmetric eigensolver, LU,
+//!   Cholesky) run sequentially, for the other lqg crates: faer's high-level methods read
+//!   its global parallelism setting, which a library must not depend on.
 //!
 //! Matrices come in as faer views ([`faer::MatRef`]) and go out as owned [`faer::Mat`]
 //! (or, for [`expm_into`], into a [`faer::MatMut`]; for [`dare_into`], into a
@@ -42,6 +45,7 @@ mod eig;
 mod error;
 mod expm;
 mod helpers;
+pub mod seq;
 mod small;
 mod stein;
 

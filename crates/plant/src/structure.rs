@@ -5,7 +5,7 @@
 
 use crate::{PlantError, StateSpace};
 use faer::{Mat, MatRef, c64};
-use lqg_linalg::eigenvalues;
+use lqg_linalg::{eigenvalues, seq};
 
 /// Relative tolerance of the PBH tests: a mode $\lambda$ counts as unreachable when
 /// $\sigma_{\min}([A - \lambda I, B]) \le 10^{-10} \|[A, B]\|_F$ (unobservable when
@@ -116,7 +116,7 @@ pub fn ctrb<S: StateSpace>(sys: &S) -> Mat<f64> {
     let mut out = Mat::zeros(n, n * m);
     out.submatrix_mut(0, 0, n, m).copy_from(b);
     for k in 1..n {
-        let next = a * out.submatrix(0, (k - 1) * m, n, m);
+        let next = seq::matmul(a, out.submatrix(0, (k - 1) * m, n, m));
         out.submatrix_mut(0, k * m, n, m).copy_from(&next);
     }
     out
@@ -150,7 +150,7 @@ pub fn obsv<S: StateSpace>(sys: &S) -> Mat<f64> {
     let mut out = Mat::zeros(n * p, n);
     out.submatrix_mut(0, 0, p, n).copy_from(c);
     for k in 1..n {
-        let next = out.submatrix((k - 1) * p, 0, p, n) * a;
+        let next = seq::matmul(out.submatrix((k - 1) * p, 0, p, n), a);
         out.submatrix_mut(k * p, 0, p, n).copy_from(&next);
     }
     out
@@ -200,7 +200,7 @@ fn pbh_worst<S: StateSpace>(
                 c64::new(input[(i, j - n)], 0.0)
             }
         });
-        let sv = m.singular_values().map_err(|_| PlantError::Svd { name })?;
+        let sv = seq::singular_values(m.as_ref()).ok_or(PlantError::Svd { name })?;
         let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
         let rel = if scale > 0.0 { smin / scale } else { 0.0 };
         if rel <= PBH_RELATIVE_TOLERANCE && worst.is_none_or(|(_, w)| rel < w) {

@@ -3,7 +3,7 @@
 //! and the per-run seed streams of the Monte Carlo study.
 
 use crate::SimError;
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -101,11 +101,11 @@ impl GaussianNoise {
             }
         } else {
             let sym = Mat::from_fn(n, n, |i, j| 0.5 * (cov[(i, j)] + cov[(j, i)]));
-            let eig = sym.self_adjoint_eigen(Side::Lower).map_err(|_| {
+            let eig = lqg_linalg::seq::symmetric_eigen(sym.as_ref()).ok_or_else(|| {
                 SimError::value(field, "symmetric eigendecomposition did not converge")
             })?;
-            let s = eig.S().column_vector();
-            let u = eig.U();
+            let s = &eig.values;
+            let u = &eig.vectors;
             let lmax = (0..n).map(|i| s[i].abs()).fold(0.0f64, f64::max);
             let tol = 64.0 * n as f64 * f64::EPSILON * lmax;
             for j in 0..n {

@@ -1,0 +1,404 @@
+//! faer's decompositions and products with their parallelism named: sequential, never
+//! faer's global setting.
+//!
+//! faer's high-level methods (`MatRef::singular_values`, `svd`, `self_adjoint_eigen`,
+//! `partial_piv_lu`, `llt`, their `solve`, and the `*` of two matrices) read the global
+//! parallelism (`faer::get_global_parallelism`). A program that disables it
+//! (`faer::disable_global_parallelism`) then panics inside them, and one that enables
+//! faer's `rayon` feature runs them on its thread pool. The lqg crates call these instead,
+//! which run faer's same kernels with `Par::Seq`: the bits of the high-level methods under
+//! faer's default (sequential) setting, whatever the program sets.
+
+use crate::dense;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::{evd, svd};
+use faer::traits::ComplexField;
+use faer::{Accum, Mat, MatRef, Par};
+
+/// $A B$ (faer's `matmul`, sequential).
+///
+/// # Panics
+/// When the inner dimensions differ (as faer's `*`); callers check shapes first.
+pub fn matmul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut out = Mat::zeros(a.nrows(), b.ncols());
+    faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    dense::end_faer_simd();
+    out
+}
+
+/// The singular values of `a`, nonincreasing (as `MatRef::singular_values`); `None`
+/// when faer's SVD does not converge.
+pub fn singular_values<T: ComplexField<Real = f64>>(a: MatRef<'_, T>) -> Option<Vec<f64>> {
+    let (rows, cols) = a.shape();
+    let mut s = faer::diag::Diag::<T>::zeros(rows.min(cols));
+    let no = svd::ComputeSvdVectors::No;
+    let mut buf = MemBuffer::new(svd::svd_scratch::<T>(
+        rows,
+        cols,
+        no,
+        no,
+        Par::Seq,
+        Default::default(),
+    ));
+    let done = svd::svd(
+        a,
+        s.as_mut(),
+        None,
+        None,
+        Par::Seq,
+        MemStack::new(&mut buf),
+        Default::default(),
+    );
+    dense::end_faer_simd();
+    done.ok()?;
+    Some(
+        s.column_vector()
+            .iter()
+            .map(faer::traits::math_utils::real)
+            .collect(),
+    )
+}
+
+/// The singular value decomposition $A = U \Sigma V^T$ of a real matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Svd {
+    /// The singular values, nonincreasing (`min(rows, cols)` of them).
+    pub s: Vec<f64>,
+    /// The left singular vectors, `rows x rows` (the first `min(rows, cols)` columns
+    /// for `s`).
+    pub u: Mat<f64>,
+    /// The right singular vectors, `cols x cols` (the first `min(rows, cols)` columns
+    /// for `s`).
+    pub v: Mat<f64>,
+}
+
+/// The full SVD of `a` (faer's `svd`, as `MatRef::svd`); `None` when it does not
+/// converge.
+pub fn svd(a: MatRef<'_, f64>) -> Option<Svd> {
+    let (rows, cols) = a.shape();
+    let mut s = faer::diag::Diag::<f64>::zeros(rows.min(cols));
+    let mut u = Mat::<f64>::zeros(rows, rows);
+    let mut v = Mat::<f64>::zeros(cols, cols);
+    let full = svd::ComputeSvdVectors::Full;
+    let mut buf = MemBuffer::new(svd::svd_scratch::<f64>(
+        rows,
+        cols,
+        full,
+        full,
+        Par::Seq,
+        Default::default(),
+    ));
+    let done = svd::svd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        Some(v.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut buf),
+        Default::default(),
+    );
+    dense::end_faer_simd();
+    done.ok()?;
+    Some(Svd {
+        s: s.column_vector().iter().copied().collect(),
+        u,
+        v,
+    })
+}
+
+/// The eigendecomposition $A = U \Lambda U^T$ of a symmetric real matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SymmetricEigen {
+    /// The eigenvalues, nondecreasing.
+    pub values: Vec<f64>,
+    /// The orthonormal eigenvectors, column `j` for `values[j]`.
+    pub vectors: Mat<f64>,
+}
+
+/// The eigenvalues of the symmetric `a` (its lower triangle is read), nondecreasing, by
+/// faer's self-adjoint eigensolver (as `MatRef::self_adjoint_eigenvalues(Side::Lower)`);
+/// `None` when it does not converge.
+pub fn symmetric_eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
+    symmetric_evd(a, false).map(|e| e.values)
+}
+
+/// The eigendecomposition of the symmetric `a` (its lower triangle is read), as
+/// `MatRef::self_adjoint_eigen(Side::Lower)`; `None` when it does not converge.
+pub fn symmetric_eigen(a: MatRef<'_, f64>) -> Option<SymmetricEigen> {
+    symmetric_evd(a, true)
+}
+
+fn symmetric_evd(a: MatRef<'_, f64>, vectors: bool) -> Option<SymmetricEigen> {
+    let n = a.nrows();
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(if vectors { n } else { 0 }, if vectors { n } else { 0 });
+    let compute = if vectors {
+        evd::ComputeEigenvectors::Yes
+    } else {
+        evd::ComputeEigenvectors::No
+    };
+    let mut buf = MemBuffer::new(evd::self_adjoint_evd_scratch::<f64>(
+        n,
+        compute,
+        Par::Seq,
+        Default::default(),
+    ));
+    let done = evd::self_adjoint_evd(
+        a,
+        s.as_mut(),
+        vectors.then(|| u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut buf),
+        Default::default(),
+    );
+    dense::end_faer_simd();
+    done.ok()?;
+    Some(SymmetricEigen {
+        values: s.column_vector().iter().copied().collect(),
+        vectors: u,
+    })
+}
+
+/// LU factorization with partial pivoting of a square real matrix (faer's
+/// `lu_in_place`, as `MatRef::partial_piv_lu`), for solving with it.
+#[derive(Clone, Debug)]
+pub struct Lu {
+    lu: Mat<f64>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+}
+
+impl Lu {
+    /// Factors the square `a`.
+    ///
+    /// # Panics
+    /// When `a` is not square (as faer); callers check shapes first.
+    pub fn new(a: MatRef<'_, f64>) -> Self {
+        use faer::linalg::lu::partial_pivoting::factor;
+        let n = a.nrows();
+        assert_eq!(a.ncols(), n, "lqg_linalg::seq::Lu::new: a is not square");
+        let mut lu = a.to_owned();
+        let (mut fwd, mut bwd) = (vec![0; n], vec![0; n]);
+        let mut buf = MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
+            n,
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        factor::lu_in_place(
+            lu.as_mut(),
+            &mut fwd,
+            &mut bwd,
+            Par::Seq,
+            MemStack::new(&mut buf),
+            Default::default(),
+        );
+        dense::end_faer_simd();
+        Self { lu, fwd, bwd }
+    }
+
+    /// $A^{-1} B$.
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        use faer::linalg::lu::partial_pivoting::solve;
+        let n = self.lu.nrows();
+        let mut x = b.to_owned();
+        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(
+            n,
+            x.ncols(),
+            Par::Seq,
+        ));
+        solve::solve_in_place_with_conj(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            self.perm(),
+            faer::Conj::No,
+            x.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut buf),
+        );
+        dense::end_faer_simd();
+        x
+    }
+
+    /// $B A^{-1}$ (as faer's `rsolve`: $A^T$ solved in place on the transposed view of
+    /// a copy of $B$).
+    pub fn rsolve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        use faer::linalg::lu::partial_pivoting::solve;
+        let n = self.lu.nrows();
+        let mut x = b.to_owned();
+        let mut buf = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
+            n,
+            x.nrows(),
+            Par::Seq,
+        ));
+        solve::solve_transpose_in_place_with_conj(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            self.perm(),
+            faer::Conj::No,
+            x.as_mut().transpose_mut(),
+            Par::Seq,
+            MemStack::new(&mut buf),
+        );
+        dense::end_faer_simd();
+        x
+    }
+
+    fn perm(&self) -> faer::perm::PermRef<'_, usize> {
+        faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, self.lu.nrows())
+    }
+}
+
+/// Cholesky factorization $A = L L^T$ of a symmetric positive definite real matrix
+/// (faer's `cholesky_in_place`, as `MatRef::llt(Side::Lower)`), for solving with it.
+#[derive(Clone, Debug)]
+pub struct Cholesky {
+    l: Mat<f64>,
+}
+
+impl Cholesky {
+    /// Factors the symmetric `a` (its lower triangle is read); `None` when faer finds it
+    /// not positive definite.
+    pub fn new(a: MatRef<'_, f64>) -> Option<Self> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return None;
+        }
+        let mut large = dense::LargeLlt::default();
+        let src: Vec<f64> = dense::to_vec(a);
+        let l = large.factor(&src, n)?.to_owned();
+        Some(Self { l })
+    }
+
+    /// $A^{-1} B$ (as `Llt::solve`: in place on a copy of $B$).
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        let mut x = b.to_owned();
+        faer::linalg::cholesky::llt::solve::solve_in_place_with_conj(
+            self.l.as_ref(),
+            faer::Conj::No,
+            x.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut []),
+        );
+        dense::end_faer_simd();
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::Solve;
+    use faer::{Side, c64};
+
+    fn sample(rows: usize, cols: usize, seed: f64) -> Mat<f64> {
+        Mat::from_fn(rows, cols, |i, j| {
+            (seed + 0.37 * i as f64 + 1.91 * j as f64 + 0.13 * (i * j) as f64).sin()
+        })
+    }
+
+    fn spd(n: usize) -> Mat<f64> {
+        let a = sample(n, n, 0.5);
+        let mut s = &a * a.transpose();
+        for i in 0..n {
+            s[(i, i)] += 1.0;
+        }
+        s
+    }
+
+    /// The wrappers give the bits of faer's high-level methods (this test process keeps
+    /// faer's default, sequential, global setting), over orders that take faer's small
+    /// and blocked code paths.
+    #[test]
+    fn matches_the_high_level_methods_bit_for_bit() {
+        for (rows, cols) in [(1, 1), (3, 3), (5, 2), (2, 7), (12, 12), (40, 40), (70, 33)] {
+            let a = sample(rows, cols, 0.1);
+            let b = sample(cols, 4, 0.7);
+            assert_eq!(matmul(a.as_ref(), b.as_ref()), &a * &b);
+            assert_eq!(
+                singular_values(a.as_ref()).unwrap(),
+                a.singular_values().unwrap()
+            );
+            let z = Mat::<c64>::from_fn(rows, cols, |i, j| {
+                c64::new(a[(i, j)], 0.3 * a[(j % rows, i % cols)])
+            });
+            assert_eq!(
+                singular_values(z.as_ref()).unwrap(),
+                z.singular_values().unwrap()
+            );
+            let ours = svd(a.as_ref()).unwrap();
+            let theirs = a.svd().unwrap();
+            let s: Vec<f64> = theirs.S().column_vector().iter().copied().collect();
+            assert_eq!(ours.s, s);
+            assert_eq!(ours.u, theirs.U().to_owned());
+            assert_eq!(ours.v, theirs.V().to_owned());
+        }
+        for n in [1, 4, 9, 30, 65] {
+            let s = spd(n);
+            let b = sample(n, 3, 0.2);
+            let eig = symmetric_eigen(s.as_ref()).unwrap();
+            let theirs = s.self_adjoint_eigen(Side::Lower).unwrap();
+            let values: Vec<f64> = theirs.S().column_vector().iter().copied().collect();
+            assert_eq!(eig.values, values);
+            assert_eq!(eig.vectors, theirs.U().to_owned());
+            assert_eq!(
+                symmetric_eigenvalues(s.as_ref()).unwrap(),
+                s.self_adjoint_eigenvalues(Side::Lower).unwrap()
+            );
+            let a = sample(n, n, 0.9);
+            let lu = Lu::new(a.as_ref());
+            let plu = a.partial_piv_lu();
+            assert_eq!(lu.solve(b.as_ref()), plu.solve(&b));
+            let bt = b.transpose().to_owned();
+            assert_eq!(lu.rsolve(bt.as_ref()), plu.rsolve(&bt));
+            let chol = Cholesky::new(s.as_ref()).unwrap();
+            assert_eq!(
+                chol.solve(b.as_ref()),
+                s.llt(Side::Lower).unwrap().solve(&b)
+            );
+        }
+    }
+
+    /// Residuals: A X = B for the solvers, A V = V diag(s) and U' A V = diag(s) for the
+    /// decompositions; and the failures: an indefinite or non-square matrix has no
+    /// Cholesky factor.
+    #[test]
+    fn decompositions_reconstruct_and_solvers_solve() {
+        let n = 30;
+        let a = sample(n, n, 0.9);
+        let b = sample(n, 3, 0.2);
+        let x = Lu::new(a.as_ref()).solve(b.as_ref());
+        // Backward stable: residuals of order n eps ||A|| ||X||.
+        let r = &a * &x - &b;
+        assert!(
+            r.norm_max() < 1e-13 * a.norm_l2() * x.norm_max(),
+            "{}",
+            r.norm_max()
+        );
+        let y = Lu::new(a.as_ref()).rsolve(b.transpose());
+        let r = &y * &a - b.transpose();
+        assert!(
+            r.norm_max() < 1e-13 * a.norm_l2() * y.norm_max(),
+            "{}",
+            r.norm_max()
+        );
+        let s = spd(n);
+        let x = Cholesky::new(s.as_ref()).unwrap().solve(b.as_ref());
+        assert!((&s * &x - &b).norm_max() < 1e-12 * s.norm_l2() * x.norm_max());
+        let e = symmetric_eigen(s.as_ref()).unwrap();
+        let d = Mat::from_fn(n, n, |i, j| if i == j { e.values[i] } else { 0.0 });
+        let back = &e.vectors * &d * e.vectors.transpose();
+        assert!((&back - &s).norm_max() < 1e-12 * s.norm_l2());
+        assert!(e.values.windows(2).all(|w| w[0] <= w[1]));
+        let m = sample(7, 4, 0.3);
+        let f = svd(m.as_ref()).unwrap();
+        let sigma = Mat::from_fn(7, 4, |i, j| if i == j { f.s[i] } else { 0.0 });
+        let back = &f.u * &sigma * f.v.transpose();
+        assert!((&back - &m).norm_max() < 1e-13 * f.s[0]);
+        assert!(f.s.windows(2).all(|w| w[0] >= w[1]));
+        let mut indefinite = spd(4);
+        indefinite[(3, 3)] = -10.0;
+        assert!(Cholesky::new(indefinite.as_ref()).is_none());
+        assert!(Cholesky::new(sample(3, 2, 0.0).as_ref()).is_none());
+    }
+}

@@ -102,7 +102,17 @@ fn no_crate_reads_faers_global_parallelism() {
     let position = Mat::<f64>::from_fn(1, 4, |_, j| if j == 2 { 1.0 } else { 0.0 });
     let t = servo_target(f, g, position.as_ref(), None, &[100.0]).unwrap();
     assert!((t.x_ref[2] - 100.0).abs() < 1e-9, "{:?}", t.x_ref);
-    let _ = servo_target(f, g, cd, None, &[0.0, 100.0]);
+    // Angle 0 and position 100 are consistent: the least-squares target (through the SVD)
+    // is the same equilibrium as the square one's.
+    let both = servo_target(f, g, cd, None, &[0.0, 100.0]).unwrap();
+    for (got, want) in both
+        .x_ref
+        .iter()
+        .chain(&both.u_ref)
+        .zip(t.x_ref.iter().chain(&t.u_ref))
+    {
+        assert!((got - want).abs() < 1e-9, "{both:?} against {t:?}");
+    }
 
     let (qw, rv) = (eye(2, 0.01), eye(2, 0.01));
     let model = KalmanModel {

@@ -1,10 +1,9 @@
 //! Finite-horizon LQR and exact finite-horizon tracking (paper eq. 20): the backward
 //! Riccati recursion $S(k) = Q + A^T S(k+1) (A - B L(k))$, $S(N) = Q_f$.
 
-use crate::dense::mul;
 use crate::{ControlError, check};
 use faer::{Mat, MatRef};
-use lqg_linalg::symmetrize;
+use lqg_linalg::{seq, symmetrize};
 
 /// Time-varying gains and cost-to-go matrices of the finite-horizon LQR
 /// ([`finite_horizon_lqr`]).
@@ -258,27 +257,26 @@ fn backward(
     let mut v = Mat::zeros(m, horizon);
     let mut p = Mat::zeros(n, horizon + 1);
     for k in (0..horizon).rev() {
-        let sb = mul(s.as_ref(), b);
-        let mut h = r.to_owned() + mul(b.transpose(), sb.as_ref());
+        let sb = seq::matmul(s.as_ref(), b);
+        let mut h = r.to_owned() + seq::matmul(b.transpose(), sb.as_ref());
         symmetrize(h.as_mut())?;
-        let llt = lqg_linalg::seq::Cholesky::new(h.as_ref()).ok_or(
-            ControlError::NotPositiveDefinite {
-                name: "r + b's(k+1)b",
-            },
-        )?;
-        let l = llt.solve(mul(sb.transpose(), a).as_ref());
-        let ac = a.to_owned() - mul(b, l.as_ref());
+        let llt = seq::Cholesky::new(h.as_ref()).ok_or(ControlError::NotPositiveDefinite {
+            name: "r + b's(k+1)b",
+        })?;
+        let l = llt.solve(seq::matmul(sb.transpose(), a).as_ref());
+        let ac = a.to_owned() - seq::matmul(b, l.as_ref());
         if let Some((x_ref, u_ref)) = refs {
             // d = A x_ref(k) + B u_ref(k) - x_ref(k+1); z = S(k+1) d + p(k+1).
-            let d =
-                mul(a, x_ref.subcols(k, 1)) + mul(b, u_ref.subcols(k, 1)) - x_ref.subcols(k + 1, 1);
-            let z = mul(s.as_ref(), d.as_ref()) + p.as_ref().subcols(k + 1, 1);
-            let vk = -llt.solve(mul(b.transpose(), z.as_ref()).as_ref());
-            let pk = mul(ac.transpose(), z.as_ref());
+            let d = seq::matmul(a, x_ref.subcols(k, 1)) + seq::matmul(b, u_ref.subcols(k, 1))
+                - x_ref.subcols(k + 1, 1);
+            let z = seq::matmul(s.as_ref(), d.as_ref()) + p.as_ref().subcols(k + 1, 1);
+            let vk = -llt.solve(seq::matmul(b.transpose(), z.as_ref()).as_ref());
+            let pk = seq::matmul(ac.transpose(), z.as_ref());
             v.as_mut().subcols_mut(k, 1).copy_from(&vk);
             p.as_mut().subcols_mut(k, 1).copy_from(&pk);
         }
-        let mut next = q.to_owned() + mul(mul(a.transpose(), s.as_ref()).as_ref(), ac.as_ref());
+        let mut next = q.to_owned()
+            + seq::matmul(seq::matmul(a.transpose(), s.as_ref()).as_ref(), ac.as_ref());
         symmetrize(next.as_mut())?;
         s = next;
         cost_to_go[k] = s.clone();

@@ -49,7 +49,6 @@
 #![allow(non_snake_case)]
 
 mod check;
-mod dense;
 mod dlqr;
 mod error;
 mod finite_horizon;

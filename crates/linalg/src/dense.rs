@@ -581,35 +581,48 @@ impl LargeLlt {
             ));
             self.scratch_for = n;
         }
-        let l = &mut self.factors[at];
         let src = MatRef::from_column_major_slice(&a[..n * n], n, n);
-        // As `Llt::new`: the lower triangle on zeros above the diagonal.
-        for j in 0..n {
-            let col = l.col_as_slice_mut(j);
-            col[..j].fill(0.0);
-            for (i, x) in col.iter_mut().enumerate().skip(j) {
-                *x = src[(i, j)];
-            }
-        }
-        let stack = faer::dyn_stack::MemStack::new(self.scratch.as_mut()?);
-        let definite = factor::cholesky_in_place(
-            l.as_mut(),
-            Default::default(),
-            Par::Seq,
-            stack,
-            Default::default(),
-        )
-        .is_ok();
-        end_faer_simd();
-        if !definite {
+        let scratch = self.scratch.as_mut()?;
+        if !llt_factor(&mut self.factors[at], src, scratch) {
             return None;
-        }
-        // As `Llt::new`: the strict upper triangle cleared after the factorization too.
-        for j in 1..n {
-            l.col_as_slice_mut(j)[..j].fill(0.0);
         }
         Some(self.factors[at].as_ref())
     }
+}
+
+/// Factors the symmetric `src` (its lower triangle is read) into `l`, a matrix of its
+/// shape, as `Llt::new(src, Side::Lower)` does: its lower triangle on zeros, faer's
+/// `cholesky_in_place` (sequential, default parameters, no regularization) with
+/// `scratch` (at least `cholesky_in_place_scratch` of the order), and the strict upper
+/// triangle cleared after. Whether `src` is positive definite (faer's verdict).
+pub(crate) fn llt_factor(
+    l: &mut faer::Mat<f64>,
+    src: MatRef<'_, f64>,
+    scratch: &mut faer::dyn_stack::MemBuffer,
+) -> bool {
+    let n = src.nrows();
+    for j in 0..n {
+        let col = l.col_as_slice_mut(j);
+        col[..j].fill(0.0);
+        for (i, x) in col.iter_mut().enumerate().skip(j) {
+            *x = src[(i, j)];
+        }
+    }
+    let definite = faer::linalg::cholesky::llt::factor::cholesky_in_place(
+        l.as_mut(),
+        Default::default(),
+        Par::Seq,
+        faer::dyn_stack::MemStack::new(scratch),
+        Default::default(),
+    )
+    .is_ok();
+    end_faer_simd();
+    if definite {
+        for j in 1..n {
+            l.col_as_slice_mut(j)[..j].fill(0.0);
+        }
+    }
+    definite
 }
 
 /// Overwrites the `n x nrhs` matrix `b` with $L^{-1} b$, or with $(L L^T)^{-1} b$ when

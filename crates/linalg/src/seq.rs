@@ -264,10 +264,15 @@ impl Cholesky {
         if a.ncols() != n {
             return None;
         }
-        let mut large = dense::LargeLlt::default();
-        let src: Vec<f64> = dense::to_vec(a);
-        let l = large.factor(&src, n)?.to_owned();
-        Some(Self { l })
+        let mut l = Mat::zeros(n, n);
+        let mut scratch = MemBuffer::new(
+            faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+                n,
+                Par::Seq,
+                Default::default(),
+            ),
+        );
+        dense::llt_factor(&mut l, a, &mut scratch).then_some(Self { l })
     }
 
     /// $A^{-1} B$ (as `Llt::solve`: in place on a copy of $B$).

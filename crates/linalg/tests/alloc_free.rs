@@ -11,7 +11,7 @@ mod common;
 #[path = "../../../tests/support/counting_alloc.rs"]
 mod counting_alloc;
 
-use common::dare_system;
+use common::{dare_case, dare_system};
 
 use counting_alloc::{CountingAlloc, allocations};
 
@@ -139,14 +139,8 @@ fn dare_into_reuses_the_general_workspace() {
         (160, 40, false, false, None),
     ];
     for (n, m, cross, shifted, before_dare) in cases {
-        let [a, b, q, mut r] = dare_system(n, m);
-        if shifted {
-            // R = diag(1, 1e-10): the squared ratio of its Cholesky pivots, 1e-10, is
-            // below the 1e-8 from which `transform` shifts the problem.
-            r[(m - 1, m - 1)] = 1e-10;
-        }
-        let s = Mat::<f64>::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
-        let s = cross.then_some(s.as_ref());
+        let ([a, b, q, r], s) = dare_case(n, m, cross, shifted);
+        let s = s.as_ref().map(Mat::as_ref);
         let what = format!("n = {n}, m = {m}, cross weight {cross}, shifted {shifted}");
         let mut out = DareSolution::default();
         let q3 = &q * 3.0;

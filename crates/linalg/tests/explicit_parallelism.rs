@@ -20,7 +20,7 @@ use lqg_linalg::{
 
 mod common;
 
-use common::dare_system;
+use common::{dare_case, dare_system};
 
 #[test]
 fn no_routine_reads_faers_global_parallelism() {
@@ -51,12 +51,8 @@ fn no_routine_reads_faers_global_parallelism() {
         (64, 32, false, false),
         (100, 25, false, true),
     ] {
-        let [a, b, q, mut r] = dare_system(n, m);
-        if shifted {
-            r[(m - 1, m - 1)] = 1e-10;
-        }
-        let s = Mat::<f64>::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos());
-        let s = cross.then_some(s.as_ref());
+        let ([a, b, q, r], s) = dare_case(n, m, cross, shifted);
+        let s = s.as_ref().map(Mat::as_ref);
         let what = format!("n = {n}, m = {m}");
         let sol = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), s, &params).unwrap();
         assert!(sol.residual < 1e-12, "{what}: residual {}", sol.residual);
@@ -142,9 +138,12 @@ fn no_routine_reads_faers_global_parallelism() {
         }
         let x = stein(stable.as_ref(), q.as_ref()).unwrap();
         assert!(x.residual < 1e-12, "n = {n}: {}", x.residual);
-        let mut sym = a.clone();
-        symmetrize(sym.as_mut()).unwrap();
-        is_positive_semidefinite(sym.as_ref());
-        is_positive_definite(q.as_ref());
+        // Q is definite, -Q (symmetrized) is not even semidefinite.
+        assert!(is_positive_definite(q.as_ref()), "n = {n}");
+        assert!(is_positive_semidefinite(q.as_ref()), "n = {n}");
+        let mut neg = &q * -1.0;
+        symmetrize(neg.as_mut()).unwrap();
+        assert!(!is_positive_definite(neg.as_ref()), "n = {n}");
+        assert!(!is_positive_semidefinite(neg.as_ref()), "n = {n}");
     }
 }

@@ -68,3 +68,20 @@ pub fn dare_system(n: usize, m: usize) -> [Mat<f64>; 4] {
     });
     [a, b, q, Mat::identity(m, m)]
 }
+
+/// [`dare_system`] with a cross weight `S` (`n x m`, small) when `cross`, and with
+/// `R = diag(1, ..., 1, 1e-10)` when `shifted`: the squared ratio of its Cholesky pivots,
+/// 1e-10, is below the 1e-8 from which `transform` shifts the problem.
+pub fn dare_case(
+    n: usize,
+    m: usize,
+    cross: bool,
+    shifted: bool,
+) -> ([Mat<f64>; 4], Option<Mat<f64>>) {
+    let [a, b, q, mut r] = dare_system(n, m);
+    if shifted {
+        r[(m - 1, m - 1)] = 1e-10;
+    }
+    let s = cross.then(|| Mat::<f64>::from_fn(n, m, |i, j| 0.01 * ((i + 2 * j) as f64).cos()));
+    ([a, b, q, r], s)
+}

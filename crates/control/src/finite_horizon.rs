@@ -3,7 +3,7 @@
 
 use crate::{ControlError, check};
 use faer::{Mat, MatRef};
-use lqg_linalg::{seq, symmetrize};
+use lqg_linalg::{LinalgError, seq, symmetrize};
 
 /// Time-varying gains and cost-to-go matrices of the finite-horizon LQR
 /// ([`finite_horizon_lqr`]).
@@ -257,26 +257,32 @@ fn backward(
     let mut v = Mat::zeros(m, horizon);
     let mut p = Mat::zeros(n, horizon + 1);
     for k in (0..horizon).rev() {
-        let sb = seq::matmul(s.as_ref(), b);
-        let mut h = r.to_owned() + seq::matmul(b.transpose(), sb.as_ref());
+        let sb = seq::matmul(s.as_ref(), b)?;
+        let mut h = r.to_owned() + seq::matmul(b.transpose(), sb.as_ref())?;
         symmetrize(h.as_mut())?;
-        let llt = seq::Cholesky::new(h.as_ref()).ok_or(ControlError::NotPositiveDefinite {
-            name: "r + b's(k+1)b",
+        let llt = seq::Cholesky::new(h.as_ref()).map_err(|e| match e {
+            LinalgError::NotPositiveDefinite { .. } => ControlError::NotPositiveDefinite {
+                name: "r + b's(k+1)b",
+            },
+            e => e.into(),
         })?;
-        let l = llt.solve(seq::matmul(sb.transpose(), a).as_ref());
-        let ac = a.to_owned() - seq::matmul(b, l.as_ref());
+        let l = llt.solve(seq::matmul(sb.transpose(), a)?.as_ref())?;
+        let ac = a.to_owned() - seq::matmul(b, l.as_ref())?;
         if let Some((x_ref, u_ref)) = refs {
             // d = A x_ref(k) + B u_ref(k) - x_ref(k+1); z = S(k+1) d + p(k+1).
-            let d = seq::matmul(a, x_ref.subcols(k, 1)) + seq::matmul(b, u_ref.subcols(k, 1))
+            let d = seq::matmul(a, x_ref.subcols(k, 1))? + seq::matmul(b, u_ref.subcols(k, 1))?
                 - x_ref.subcols(k + 1, 1);
-            let z = seq::matmul(s.as_ref(), d.as_ref()) + p.as_ref().subcols(k + 1, 1);
-            let vk = -llt.solve(seq::matmul(b.transpose(), z.as_ref()).as_ref());
-            let pk = seq::matmul(ac.transpose(), z.as_ref());
+            let z = seq::matmul(s.as_ref(), d.as_ref())? + p.as_ref().subcols(k + 1, 1);
+            let vk = -llt.solve(seq::matmul(b.transpose(), z.as_ref())?.as_ref())?;
+            let pk = seq::matmul(ac.transpose(), z.as_ref())?;
             v.as_mut().subcols_mut(k, 1).copy_from(&vk);
             p.as_mut().subcols_mut(k, 1).copy_from(&pk);
         }
         let mut next = q.to_owned()
-            + seq::matmul(seq::matmul(a.transpose(), s.as_ref()).as_ref(), ac.as_ref());
+            + seq::matmul(
+                seq::matmul(a.transpose(), s.as_ref())?.as_ref(),
+                ac.as_ref(),
+            )?;
         symmetrize(next.as_mut())?;
         s = next;
         cost_to_go[k] = s.clone();

@@ -84,7 +84,7 @@ impl ServoMap {
         let p = cr.nrows();
         let n = f.nrows();
         // Residual of M T = [0; I].
-        let mut res = seq::matmul(big.as_ref(), map.map.as_ref());
+        let mut res = seq::matmul(big.as_ref(), map.map.as_ref())?;
         for j in 0..p {
             res[(n + j, j)] -= 1.0;
         }
@@ -140,7 +140,7 @@ impl ServoMap {
             (false, false) => dr.map_or(0.0, |d| d[(i - n, j - n)]),
         });
         let rhs = Mat::from_fn(rows, p, |i, j| if i == n + j { 1.0 } else { 0.0 });
-        let svd = seq::svd(big.as_ref()).ok_or(ControlError::UnreachableTarget {
+        let svd = seq::svd(big.as_ref()).map_err(|_| ControlError::UnreachableTarget {
             residual: f64::NAN,
             tolerance: SERVO_RESIDUAL_TOLERANCE,
         })?;
@@ -149,7 +149,7 @@ impl ServoMap {
         let tol = rows.max(cols) as f64 * f64::EPSILON * smax;
         let rank = sv.iter().filter(|&&s| s > tol).count();
         let map = if rows == cols && rank == cols {
-            seq::Lu::new(big.as_ref()).solve(rhs.as_ref())
+            seq::Lu::new(big.as_ref())?.solve(rhs.as_ref())?
         } else {
             // T = V S^+ U^T [0; I] over the singular values above the tolerance.
             let (u, v) = (&svd.u, &svd.v);

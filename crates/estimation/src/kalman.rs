@@ -315,7 +315,7 @@ impl KalmanFilter {
         check::vector("x0", x0, n, "states of f")?;
         check::covariance("p0", p0, n, "the states of f", check::positive_semidefinite)?;
         let mut qx: Mat<f64> = match noise_input {
-            Some(h) => seq::matmul(seq::matmul(h, q).as_ref(), h.transpose()),
+            Some(h) => seq::matmul(seq::matmul(h, q)?.as_ref(), h.transpose())?,
             None => q.to_owned(),
         };
         lqg_linalg::symmetrize(qx.as_mut())?;

@@ -97,7 +97,7 @@ pub fn is_positive_semidefinite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    let Some(eigs) = crate::seq::symmetric_eigenvalues(a) else {
+    let Ok(eigs) = crate::seq::symmetric_eigenvalues(a) else {
         return false;
     };
     let top = eigs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));

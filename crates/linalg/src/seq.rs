@@ -8,27 +8,67 @@
 //! faer's `rayon` feature runs them on its thread pool. The lqg crates call these instead,
 //! which run faer's same kernels with `Par::Seq`: the bits of the high-level methods under
 //! faer's default (sequential) setting, whatever the program sets.
+//!
+//! Unlike faer's methods they never panic on their arguments: a shape that does not fit
+//! is a [`LinalgError::Dimension`] naming the argument, and a decomposition that fails is
+//! an error too ([`LinalgError::NoConvergence`], [`LinalgError::NotPositiveDefinite`]).
 
-use crate::dense;
+use crate::{LinalgError, dense};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::{evd, svd};
 use faer::traits::ComplexField;
 use faer::{Accum, Mat, MatRef, Par};
 
+/// The `method` of the errors of faer's SVD.
+const METHOD_SVD: &str = "singular value decomposition (faer)";
+/// The `method` of the errors of faer's symmetric eigensolver.
+const METHOD_EVD: &str = "symmetric eigendecomposition (faer)";
+
+/// faer's decompositions report no iteration count or residual when they fail.
+fn no_convergence(method: &'static str) -> LinalgError {
+    LinalgError::NoConvergence {
+        method,
+        iterations: 0,
+        residual: f64::NAN,
+    }
+}
+
+/// The order of the square `a` (which may be empty), or the error naming it.
+fn order(name: &'static str, a: MatRef<'_, f64>) -> Result<usize, LinalgError> {
+    let n = a.nrows();
+    crate::check::shape(name, a, n, n, || "a square matrix".into())?;
+    Ok(n)
+}
+
+/// Checks that `b` has `rows` rows, the order of the factored matrix.
+fn rows_of(b: MatRef<'_, f64>, rows: usize) -> Result<(), LinalgError> {
+    crate::check::shape("b", b, rows, b.ncols(), || {
+        format!("{rows} rows (the order of the factored matrix)")
+    })
+}
+
 /// $A B$ (faer's `matmul`, sequential).
 ///
-/// # Panics
-/// When the inner dimensions differ (as faer's `*`); callers check shapes first.
-pub fn matmul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+/// # Errors
+/// [`LinalgError::Dimension`] when `b` does not have as many rows as `a` has columns.
+pub fn matmul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
+    let k = a.ncols();
+    crate::check::shape("b", b, k, b.ncols(), || {
+        format!("{k} rows (the columns of a)")
+    })?;
     let mut out = Mat::zeros(a.nrows(), b.ncols());
     faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
     dense::end_faer_simd();
-    out
+    Ok(out)
 }
 
-/// The singular values of `a`, nonincreasing (as `MatRef::singular_values`); `None`
-/// when faer's SVD does not converge.
-pub fn singular_values<T: ComplexField<Real = f64>>(a: MatRef<'_, T>) -> Option<Vec<f64>> {
+/// The singular values of `a`, nonincreasing (as `MatRef::singular_values`).
+///
+/// # Errors
+/// [`LinalgError::NoConvergence`] when faer's SVD does not converge.
+pub fn singular_values<T: ComplexField<Real = f64>>(
+    a: MatRef<'_, T>,
+) -> Result<Vec<f64>, LinalgError> {
     let (rows, cols) = a.shape();
     let mut s = faer::diag::Diag::<T>::zeros(rows.min(cols));
     let no = svd::ComputeSvdVectors::No;
@@ -50,13 +90,11 @@ pub fn singular_values<T: ComplexField<Real = f64>>(a: MatRef<'_, T>) -> Option<
         Default::default(),
     );
     dense::end_faer_simd();
-    done.ok()?;
-    Some(
-        s.column_vector()
-            .iter()
-            .map(faer::traits::math_utils::real)
-            .collect(),
-    )
+    done.map_err(|_| no_convergence(METHOD_SVD))?;
+    Ok(s.column_vector()
+        .iter()
+        .map(faer::traits::math_utils::real)
+        .collect())
 }
 
 /// The singular value decomposition $A = U \Sigma V^T$ of a real matrix.
@@ -72,9 +110,11 @@ pub struct Svd {
     pub v: Mat<f64>,
 }
 
-/// The full SVD of `a` (faer's `svd`, as `MatRef::svd`); `None` when it does not
-/// converge.
-pub fn svd(a: MatRef<'_, f64>) -> Option<Svd> {
+/// The full SVD of `a` (faer's `svd`, as `MatRef::svd`).
+///
+/// # Errors
+/// [`LinalgError::NoConvergence`] when faer's SVD does not converge.
+pub fn svd(a: MatRef<'_, f64>) -> Result<Svd, LinalgError> {
     let (rows, cols) = a.shape();
     let mut s = faer::diag::Diag::<f64>::zeros(rows.min(cols));
     let mut u = Mat::<f64>::zeros(rows, rows);
@@ -98,8 +138,8 @@ pub fn svd(a: MatRef<'_, f64>) -> Option<Svd> {
         Default::default(),
     );
     dense::end_faer_simd();
-    done.ok()?;
-    Some(Svd {
+    done.map_err(|_| no_convergence(METHOD_SVD))?;
+    Ok(Svd {
         s: s.column_vector().iter().copied().collect(),
         u,
         v,
@@ -116,20 +156,26 @@ pub struct SymmetricEigen {
 }
 
 /// The eigenvalues of the symmetric `a` (its lower triangle is read), nondecreasing, by
-/// faer's self-adjoint eigensolver (as `MatRef::self_adjoint_eigenvalues(Side::Lower)`);
-/// `None` when it does not converge.
-pub fn symmetric_eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<f64>> {
+/// faer's self-adjoint eigensolver (as `MatRef::self_adjoint_eigenvalues(Side::Lower)`).
+///
+/// # Errors
+/// [`LinalgError::Dimension`] when `a` is not square; [`LinalgError::NoConvergence`]
+/// when faer's eigensolver does not converge.
+pub fn symmetric_eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<f64>, LinalgError> {
     symmetric_evd(a, false).map(|e| e.values)
 }
 
 /// The eigendecomposition of the symmetric `a` (its lower triangle is read), as
-/// `MatRef::self_adjoint_eigen(Side::Lower)`; `None` when it does not converge.
-pub fn symmetric_eigen(a: MatRef<'_, f64>) -> Option<SymmetricEigen> {
+/// `MatRef::self_adjoint_eigen(Side::Lower)`.
+///
+/// # Errors
+/// As [`symmetric_eigenvalues`].
+pub fn symmetric_eigen(a: MatRef<'_, f64>) -> Result<SymmetricEigen, LinalgError> {
     symmetric_evd(a, true)
 }
 
-fn symmetric_evd(a: MatRef<'_, f64>, vectors: bool) -> Option<SymmetricEigen> {
-    let n = a.nrows();
+fn symmetric_evd(a: MatRef<'_, f64>, vectors: bool) -> Result<SymmetricEigen, LinalgError> {
+    let n = order("a", a)?;
     let mut s = faer::diag::Diag::<f64>::zeros(n);
     let mut u = Mat::<f64>::zeros(if vectors { n } else { 0 }, if vectors { n } else { 0 });
     let compute = if vectors {
@@ -152,8 +198,8 @@ fn symmetric_evd(a: MatRef<'_, f64>, vectors: bool) -> Option<SymmetricEigen> {
         Default::default(),
     );
     dense::end_faer_simd();
-    done.ok()?;
-    Some(SymmetricEigen {
+    done.map_err(|_| no_convergence(METHOD_EVD))?;
+    Ok(SymmetricEigen {
         values: s.column_vector().iter().copied().collect(),
         vectors: u,
     })
@@ -169,14 +215,14 @@ pub struct Lu {
 }
 
 impl Lu {
-    /// Factors the square `a`.
+    /// Factors the square `a`. A singular `a` has a factorization too (with a zero
+    /// pivot), whose solves are not finite: check the conditioning first.
     ///
-    /// # Panics
-    /// When `a` is not square (as faer); callers check shapes first.
-    pub fn new(a: MatRef<'_, f64>) -> Self {
+    /// # Errors
+    /// [`LinalgError::Dimension`] when `a` is not square.
+    pub fn new(a: MatRef<'_, f64>) -> Result<Self, LinalgError> {
         use faer::linalg::lu::partial_pivoting::factor;
-        let n = a.nrows();
-        assert_eq!(a.ncols(), n, "lqg_linalg::seq::Lu::new: a is not square");
+        let n = order("a", a)?;
         let mut lu = a.to_owned();
         let (mut fwd, mut bwd) = (vec![0; n], vec![0; n]);
         let mut buf = MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
@@ -194,13 +240,17 @@ impl Lu {
             Default::default(),
         );
         dense::end_faer_simd();
-        Self { lu, fwd, bwd }
+        Ok(Self { lu, fwd, bwd })
     }
 
     /// $A^{-1} B$.
-    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows.
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
         use faer::linalg::lu::partial_pivoting::solve;
         let n = self.lu.nrows();
+        rows_of(b, n)?;
         let mut x = b.to_owned();
         let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(
             n,
@@ -217,14 +267,20 @@ impl Lu {
             MemStack::new(&mut buf),
         );
         dense::end_faer_simd();
-        x
+        Ok(x)
     }
 
     /// $B A^{-1}$ (as faer's `rsolve`: $A^T$ solved in place on the transposed view of
     /// a copy of $B$).
-    pub fn rsolve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its columns.
+    pub fn rsolve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
         use faer::linalg::lu::partial_pivoting::solve;
         let n = self.lu.nrows();
+        crate::check::shape("b", b, b.nrows(), n, || {
+            format!("{n} columns (the order of the factored matrix)")
+        })?;
         let mut x = b.to_owned();
         let mut buf = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
             n,
@@ -241,7 +297,7 @@ impl Lu {
             MemStack::new(&mut buf),
         );
         dense::end_faer_simd();
-        x
+        Ok(x)
     }
 
     fn perm(&self) -> faer::perm::PermRef<'_, usize> {
@@ -257,13 +313,15 @@ pub struct Cholesky {
 }
 
 impl Cholesky {
-    /// Factors the symmetric `a` (its lower triangle is read); `None` when faer finds it
-    /// not positive definite.
-    pub fn new(a: MatRef<'_, f64>) -> Option<Self> {
-        let n = a.nrows();
-        if a.ncols() != n {
-            return None;
-        }
+    /// Factors the symmetric `a` (its lower triangle is read).
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] when `a` is not square;
+    /// [`LinalgError::NotPositiveDefinite`] when faer finds it not positive definite (the
+    /// pivot and its value are those of the unblocked factorization, which the crate's
+    /// own solvers run).
+    pub fn new(a: MatRef<'_, f64>) -> Result<Self, LinalgError> {
+        let n = order("a", a)?;
         let mut l = Mat::zeros(n, n);
         let mut scratch = MemBuffer::new(
             faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
@@ -272,11 +330,30 @@ impl Cholesky {
                 Default::default(),
             ),
         );
-        dense::llt_factor(&mut l, a, &mut scratch).then_some(Self { l })
+        if dense::llt_factor(&mut l, a, &mut scratch) {
+            return Ok(Self { l });
+        }
+        // Where it fails, and with what: faer does not say. The unblocked factorization of
+        // a copy does, or else (a rounding apart) factors `a` itself.
+        let mut copy: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
+        match dense::cholesky_in_place(&mut copy, n) {
+            Err((pivot, value)) => Err(LinalgError::NotPositiveDefinite {
+                name: "a",
+                pivot,
+                value,
+            }),
+            Ok(()) => Ok(Self {
+                l: Mat::from_fn(n, n, |i, j| if i >= j { copy[i + j * n] } else { 0.0 }),
+            }),
+        }
     }
 
     /// $A^{-1} B$ (as `Llt::solve`: in place on a copy of $B$).
-    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    ///
+    /// # Errors
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows.
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
+        rows_of(b, self.l.nrows())?;
         let mut x = b.to_owned();
         faer::linalg::cholesky::llt::solve::solve_in_place_with_conj(
             self.l.as_ref(),
@@ -286,7 +363,7 @@ impl Cholesky {
             MemStack::new(&mut []),
         );
         dense::end_faer_simd();
-        x
+        Ok(x)
     }
 }
 
@@ -319,7 +396,7 @@ mod tests {
         for (rows, cols) in [(1, 1), (3, 3), (5, 2), (2, 7), (12, 12), (40, 40), (70, 33)] {
             let a = sample(rows, cols, 0.1);
             let b = sample(cols, 4, 0.7);
-            assert_eq!(matmul(a.as_ref(), b.as_ref()), &a * &b);
+            assert_eq!(matmul(a.as_ref(), b.as_ref()).unwrap(), &a * &b);
             assert_eq!(
                 singular_values(a.as_ref()).unwrap(),
                 a.singular_values().unwrap()
@@ -351,28 +428,27 @@ mod tests {
                 s.self_adjoint_eigenvalues(Side::Lower).unwrap()
             );
             let a = sample(n, n, 0.9);
-            let lu = Lu::new(a.as_ref());
+            let lu = Lu::new(a.as_ref()).unwrap();
             let plu = a.partial_piv_lu();
-            assert_eq!(lu.solve(b.as_ref()), plu.solve(&b));
+            assert_eq!(lu.solve(b.as_ref()).unwrap(), plu.solve(&b));
             let bt = b.transpose().to_owned();
-            assert_eq!(lu.rsolve(bt.as_ref()), plu.rsolve(&bt));
+            assert_eq!(lu.rsolve(bt.as_ref()).unwrap(), plu.rsolve(&bt));
             let chol = Cholesky::new(s.as_ref()).unwrap();
             assert_eq!(
-                chol.solve(b.as_ref()),
+                chol.solve(b.as_ref()).unwrap(),
                 s.llt(Side::Lower).unwrap().solve(&b)
             );
         }
     }
 
     /// Residuals: A X = B for the solvers, A V = V diag(s) and U' A V = diag(s) for the
-    /// decompositions; and the failures: an indefinite or non-square matrix has no
-    /// Cholesky factor.
+    /// decompositions.
     #[test]
     fn decompositions_reconstruct_and_solvers_solve() {
         let n = 30;
         let a = sample(n, n, 0.9);
         let b = sample(n, 3, 0.2);
-        let x = Lu::new(a.as_ref()).solve(b.as_ref());
+        let x = Lu::new(a.as_ref()).unwrap().solve(b.as_ref()).unwrap();
         // Backward stable: residuals of order n eps ||A|| ||X||.
         let r = &a * &x - &b;
         assert!(
@@ -380,7 +456,7 @@ mod tests {
             "{}",
             r.norm_max()
         );
-        let y = Lu::new(a.as_ref()).rsolve(b.transpose());
+        let y = Lu::new(a.as_ref()).unwrap().rsolve(b.transpose()).unwrap();
         let r = &y * &a - b.transpose();
         assert!(
             r.norm_max() < 1e-13 * a.norm_l2() * y.norm_max(),
@@ -388,7 +464,10 @@ mod tests {
             r.norm_max()
         );
         let s = spd(n);
-        let x = Cholesky::new(s.as_ref()).unwrap().solve(b.as_ref());
+        let x = Cholesky::new(s.as_ref())
+            .unwrap()
+            .solve(b.as_ref())
+            .unwrap();
         assert!((&s * &x - &b).norm_max() < 1e-12 * s.norm_l2() * x.norm_max());
         let e = symmetric_eigen(s.as_ref()).unwrap();
         let d = Mat::from_fn(n, n, |i, j| if i == j { e.values[i] } else { 0.0 });
@@ -401,9 +480,84 @@ mod tests {
         let back = &f.u * &sigma * f.v.transpose();
         assert!((&back - &m).norm_max() < 1e-13 * f.s[0]);
         assert!(f.s.windows(2).all(|w| w[0] >= w[1]));
+    }
+
+    /// Shapes that do not fit are errors naming the argument, never panics (faer's
+    /// methods assert); an indefinite matrix has no Cholesky factor, and the error gives
+    /// the failing pivot: diag(1, 4, -2) fails at pivot 2 with value -2, exactly.
+    #[test]
+    fn bad_arguments_are_typed_errors() {
+        fn dim<T>(r: Result<T, LinalgError>) -> String {
+            match r {
+                Err(e @ LinalgError::Dimension { .. }) => e.to_string(),
+                Err(e) => panic!("not a dimension error: {e}"),
+                Ok(_) => panic!("accepted"),
+            }
+        }
+        let (a, b) = (sample(3, 4, 0.1), sample(3, 2, 0.2));
+        assert_eq!(
+            dim(matmul(a.as_ref(), b.as_ref())),
+            "b: expected 4 rows (the columns of a), found 3x2"
+        );
+        assert_eq!(
+            dim(Lu::new(a.as_ref())),
+            "a: expected a square matrix, found 3x4"
+        );
+        assert_eq!(
+            dim(Cholesky::new(a.as_ref())),
+            "a: expected a square matrix, found 3x4"
+        );
+        assert_eq!(
+            dim(symmetric_eigen(a.as_ref())),
+            "a: expected a square matrix, found 3x4"
+        );
+        assert_eq!(
+            dim(symmetric_eigenvalues(a.as_ref())),
+            "a: expected a square matrix, found 3x4"
+        );
+        let sq = sample(4, 4, 0.3);
+        let lu = Lu::new(sq.as_ref()).unwrap();
+        assert_eq!(
+            dim(lu.solve(b.as_ref())),
+            "b: expected 4 rows (the order of the factored matrix), found 3x2"
+        );
+        assert_eq!(
+            dim(lu.rsolve(b.as_ref())),
+            "b: expected 4 columns (the order of the factored matrix), found 3x2"
+        );
+        let chol = Cholesky::new(spd(4).as_ref()).unwrap();
+        assert_eq!(
+            dim(chol.solve(b.as_ref())),
+            "b: expected 4 rows (the order of the factored matrix), found 3x2"
+        );
+        let mut indefinite = Mat::<f64>::zeros(3, 3);
+        for (i, d) in [1.0, 4.0, -2.0].into_iter().enumerate() {
+            indefinite[(i, i)] = d;
+        }
+        assert_eq!(
+            Cholesky::new(indefinite.as_ref()).unwrap_err(),
+            LinalgError::NotPositiveDefinite {
+                name: "a",
+                pivot: 2,
+                value: -2.0
+            }
+        );
         let mut indefinite = spd(4);
         indefinite[(3, 3)] = -10.0;
-        assert!(Cholesky::new(indefinite.as_ref()).is_none());
-        assert!(Cholesky::new(sample(3, 2, 0.0).as_ref()).is_none());
+        assert!(matches!(
+            Cholesky::new(indefinite.as_ref()),
+            Err(LinalgError::NotPositiveDefinite {
+                name: "a",
+                pivot: 3,
+                ..
+            })
+        ));
+        // Empty matrices are square: the decompositions of order 0 exist.
+        let empty = Mat::<f64>::zeros(0, 0);
+        assert!(Lu::new(empty.as_ref()).is_ok() && Cholesky::new(empty.as_ref()).is_ok());
+        assert_eq!(
+            symmetric_eigenvalues(empty.as_ref()).unwrap(),
+            Vec::<f64>::new()
+        );
     }
 }

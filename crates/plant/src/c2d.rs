@@ -3,7 +3,7 @@
 
 use crate::{ContinuousStateSpace, DiscreteStateSpace, PlantError, check};
 use faer::{Mat, MatMut, MatRef};
-use lqg_linalg::{expm_into, seq};
+use lqg_linalg::{LinalgError, expm_into, seq};
 
 /// How the input is held between samples (MATLAB `c2d` methods `'zoh'`, `'foh'`,
 /// `'tustin'`).
@@ -122,12 +122,12 @@ pub fn c2d(
                 let phi = e.submatrix(0, 0, n, n);
                 let gamma1 = e.submatrix(0, n, n, m);
                 let gamma2 = e.submatrix(0, n + m, n, m);
-                (
+                Ok::<_, LinalgError>((
                     phi.to_owned(),
-                    gamma1 + seq::matmul(phi, gamma2) - gamma2,
-                    d + seq::matmul(c, gamma2),
-                )
-            })?;
+                    gamma1 + seq::matmul(phi, gamma2)? - gamma2,
+                    d + seq::matmul(c, gamma2)?,
+                ))
+            })??;
             DiscreteStateSpace::new(phi, bd, c.to_owned(), Some(dd), dt)
         }
         Discretization::Tustin => tustin(a, b, c, d, dt),
@@ -179,7 +179,7 @@ fn tustin(
     let minus = Mat::from_fn(n, n, |i, j| eye(i, j) - half * a[(i, j)]);
     let plus = Mat::from_fn(n, n, |i, j| eye(i, j) + half * a[(i, j)]);
     let name = "i - a dt/2";
-    let sv = seq::singular_values(minus.as_ref()).ok_or(PlantError::Svd { name })?;
+    let sv = seq::singular_values(minus.as_ref()).map_err(|_| PlantError::Svd { name })?;
     let (smax, smin) = (sv[0], sv[n - 1]);
     let reciprocal_condition = if smax > 0.0 { smin / smax } else { 0.0 };
     if !(reciprocal_condition > n as f64 * f64::EPSILON) {
@@ -189,13 +189,13 @@ fn tustin(
             hint: "a has an eigenvalue at or near 2/dt; choose another dt or method",
         });
     }
-    let lu = seq::Lu::new(minus.as_ref());
-    let ad = lu.solve(plus.as_ref());
-    let minv_b = lu.solve(b);
-    let c_minv = lu.rsolve(c);
+    let lu = seq::Lu::new(minus.as_ref())?;
+    let ad = lu.solve(plus.as_ref())?;
+    let minv_b = lu.solve(b)?;
+    let c_minv = lu.rsolve(c)?;
     let sqrt_dt = dt.sqrt();
     let bd = &minv_b * sqrt_dt;
     let cd = &c_minv * sqrt_dt;
-    let dd = d + seq::matmul(c, minv_b.as_ref()) * half;
+    let dd = d + seq::matmul(c, minv_b.as_ref())? * half;
     DiscreteStateSpace::new(ad, bd, cd, Some(dd), dt)
 }

@@ -4,7 +4,8 @@
 //! $\operatorname{rank}[A - \lambda I, B] = n$, $\operatorname{rank}[A - \lambda I; C] = n$.
 
 use crate::{PlantError, StateSpace};
-use faer::{Mat, MatRef, c64};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par, c64};
 use lqg_linalg::{eigenvalues, seq};
 
 /// Relative tolerance of the PBH tests: a mode $\lambda$ counts as unreachable when
@@ -115,8 +116,12 @@ pub fn ctrb<S: StateSpace>(sys: &S) -> Mat<f64> {
     let (n, m) = (sys.states(), sys.inputs());
     let mut out = Mat::zeros(n, n * m);
     out.submatrix_mut(0, 0, n, m).copy_from(b);
+    // The shapes are those of a state space, so faer's product (sequential, as
+    // `lqg_linalg::seq::matmul` runs it) is called directly, without a check to fail.
+    let mut next = Mat::zeros(n, m);
     for k in 1..n {
-        let next = seq::matmul(a, out.submatrix(0, (k - 1) * m, n, m));
+        let prev = out.submatrix(0, (k - 1) * m, n, m);
+        matmul(next.as_mut(), Accum::Replace, a, prev, 1.0, Par::Seq);
         out.submatrix_mut(0, k * m, n, m).copy_from(&next);
     }
     out
@@ -149,8 +154,11 @@ pub fn obsv<S: StateSpace>(sys: &S) -> Mat<f64> {
     let (n, p) = (sys.states(), sys.outputs());
     let mut out = Mat::zeros(n * p, n);
     out.submatrix_mut(0, 0, p, n).copy_from(c);
+    // As in `ctrb`.
+    let mut next = Mat::zeros(p, n);
     for k in 1..n {
-        let next = seq::matmul(out.submatrix((k - 1) * p, 0, p, n), a);
+        let prev = out.submatrix((k - 1) * p, 0, p, n);
+        matmul(next.as_mut(), Accum::Replace, prev, a, 1.0, Par::Seq);
         out.submatrix_mut(k * p, 0, p, n).copy_from(&next);
     }
     out
@@ -200,7 +208,7 @@ fn pbh_worst<S: StateSpace>(
                 c64::new(input[(i, j - n)], 0.0)
             }
         });
-        let sv = seq::singular_values(m.as_ref()).ok_or(PlantError::Svd { name })?;
+        let sv = seq::singular_values(m.as_ref()).map_err(|_| PlantError::Svd { name })?;
         let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
         let rel = if scale > 0.0 { smin / scale } else { 0.0 };
         if rel <= PBH_RELATIVE_TOLERANCE && worst.is_none_or(|(_, w)| rel < w) {

@@ -123,7 +123,7 @@ pub fn discretize_noise(
     symmetric("qc", qc)?;
 
     let gqg = match g {
-        Some(g) => seq::matmul(seq::matmul(g, qc).as_ref(), g.transpose()),
+        Some(g) => seq::matmul(seq::matmul(g, qc)?.as_ref(), g.transpose())?,
         None => qc.to_owned(),
     };
     let m = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
@@ -133,7 +133,7 @@ pub fn discretize_noise(
         (false, true) => 0.0,
     });
     let e = expm(m.as_ref())?;
-    let qd = seq::matmul(e.submatrix(n, n, n, n).transpose(), e.submatrix(0, n, n, n));
+    let qd = seq::matmul(e.submatrix(n, n, n, n).transpose(), e.submatrix(0, n, n, n))?;
     Ok(symmetrized(qd.as_ref()))
 }
 
@@ -266,7 +266,7 @@ pub fn discretize_cost(
         (false, true) => 0.0,
     });
     let e = expm(big.as_ref())?;
-    let w = seq::matmul(e.submatrix(k, k, k, k).transpose(), e.submatrix(0, k, k, k));
+    let w = seq::matmul(e.submatrix(k, k, k, k).transpose(), e.submatrix(0, k, k, k))?;
     let w = symmetrized(w.as_ref());
     Ok(DiscreteCost {
         q: w.submatrix(0, 0, ns, ns).to_owned(),

@@ -101,7 +101,7 @@ impl GaussianNoise {
             }
         } else {
             let sym = Mat::from_fn(n, n, |i, j| 0.5 * (cov[(i, j)] + cov[(j, i)]));
-            let eig = lqg_linalg::seq::symmetric_eigen(sym.as_ref()).ok_or_else(|| {
+            let eig = lqg_linalg::seq::symmetric_eigen(sym.as_ref()).map_err(|_| {
                 SimError::value(field, "symmetric eigendecomposition did not converge")
             })?;
             let s = &eig.values;

@@ -121,10 +121,10 @@ pub fn dlqr(
 /// whose matrices and eigenvalue vector are reused when their shapes fit.
 ///
 /// For gain scheduling and other loops that must not allocate: with `out` from an earlier
-/// call of the same shapes, the call makes no heap allocation up to order 160 with at
-/// most 8 inputs (the Riccati solver keeps its buffers in `out`, allocation-free up to
-/// order 160 as [`lqg_linalg::dare_into`] is; the check of `r` allocates a vector above
-/// order 8).
+/// call of the same shapes, the call makes no heap allocation up to order 160 (tested with
+/// up to half as many inputs as states): the Riccati solver keeps its buffers in `out`,
+/// allocation-free up to order 160 as [`lqg_linalg::dare_into`] is, and the check of `r`
+/// ([`lqg_linalg::is_positive_definite`]) factors in a buffer kept per thread.
 ///
 /// # Errors
 /// Those of [`dlqr`]. On error `out` keeps its storage, but its eigenvalues may have been

@@ -176,8 +176,9 @@ pub fn dlqe(
 /// of the same shapes (the same `g`, `n` present or not), the call makes no heap
 /// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver keeps
 /// its buffers in `out` and allocates as [`lqg_linalg::dare_into`] does (nothing up to
-/// order 160); the input checks of `q` and `r` allocate a vector above order 8
-/// ([`lqg_linalg::is_positive_semidefinite`]).
+/// order 160), and so do the input checks of a positive definite `q` and of `r`
+/// ([`lqg_linalg::is_positive_definite`] keeps its buffer per thread); a `q` that is
+/// only semidefinite is decided by an eigensolver, which allocates.
 ///
 /// # Errors
 /// Those of [`dlqe`]. On error `out` keeps its storage but not necessarily its values:

@@ -45,6 +45,13 @@ pub fn symmetrize(mut a: MatMut<'_, f64>) -> Result<(), LinalgError> {
 /// # Algorithm
 /// Cholesky factorization; true when every pivot is positive.
 ///
+/// # Allocation
+/// None up to order 160 once the thread has checked a matrix of that order or larger:
+/// the factor goes to the stack up to order 8 and to a buffer kept per thread (at most
+/// 205 kB) up to order 160, as the Riccati solvers keep theirs, so that a design loop
+/// (`dlqr_into`, `dlqe_into`) that checks its weights with it allocates nothing. Above
+/// order 160, one vector a call.
+///
 /// ```
 /// use faer::mat;
 /// assert!(lqg_linalg::is_positive_definite(mat![[2.0, 1.0], [1.0, 2.0]].as_ref()));
@@ -57,23 +64,44 @@ pub fn is_positive_definite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    // On the stack up to the fixed-size order (the check runs on every covariance and
-    // weight a design routine takes), in one vector above.
-    const SMALL: usize = crate::small::MAX_ORDER;
-    let mut stack = [0.0; SMALL * SMALL];
-    let mut heap = Vec::new();
-    let l = if n <= SMALL {
-        &mut stack[..n * n]
-    } else {
-        heap.resize(n * n, 0.0);
-        &mut heap[..]
+    // The check runs on every covariance and weight a design routine takes.
+    let definite = |l: &mut [f64]| {
+        for (j, col) in l.chunks_exact_mut(n).enumerate() {
+            for (i, x) in col.iter_mut().enumerate() {
+                *x = a[(i, j)];
+            }
+        }
+        dense::cholesky_in_place(l, n).is_ok()
     };
-    for (j, col) in l.chunks_exact_mut(n).enumerate() {
-        for (i, x) in col.iter_mut().enumerate() {
-            *x = a[(i, j)];
+    const SMALL: usize = crate::small::MAX_ORDER;
+    if n <= SMALL {
+        return definite(&mut [0.0; SMALL * SMALL][..n * n]);
+    }
+    if n <= KEPT_UP_TO {
+        // `try_with`: the buffer is gone while the thread's locals are destroyed;
+        // `try_borrow_mut`: never held across a call that could come back here.
+        let kept = FACTOR.try_with(|cell| {
+            let mut buf = cell.try_borrow_mut().ok()?;
+            if buf.len() < n * n {
+                buf.resize(n * n, 0.0);
+            }
+            Some(definite(&mut buf[..n * n]))
+        });
+        if let Ok(Some(verdict)) = kept {
+            return verdict;
         }
     }
-    dense::cholesky_in_place(l, n).is_ok()
+    definite(&mut vec![0.0; n * n])
+}
+
+/// Orders up to which [`is_positive_definite`] factors in [`FACTOR`] (the order up to
+/// which the DARE workspace is allocation-free).
+const KEPT_UP_TO: usize = 160;
+
+thread_local! {
+    /// [`is_positive_definite`]'s factor above the fixed-size orders, grown to the largest
+    /// order up to [`KEPT_UP_TO`] the thread has checked.
+    static FACTOR: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Whether the symmetric matrix `a` is positive semidefinite: its smallest eigenvalue is

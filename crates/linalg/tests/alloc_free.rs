@@ -1,7 +1,8 @@
 //! Allocation counts of the fixed-size paths (counting global allocator, this thread):
 //! `expm_into` allocates nothing up to order 8, `expm` only its result;
 //! `dare_into` nothing up to order 8, `dare` only its three results;
-//! `is_positive_definite` nothing up to order 8, one vector above.
+//! `is_positive_definite` nothing up to order 160 (a buffer kept per thread above order
+//! 8), one vector above.
 
 use faer::Mat;
 use lqg_linalg::{
@@ -42,24 +43,48 @@ fn expm_into_does_not_allocate_up_to_order_8() {
     }
 }
 
-/// `is_positive_definite` factors on the stack up to order 8 and in one vector above; the
-/// answers on a definite and an indefinite matrix of each order stay right.
+/// `is_positive_definite` factors on the stack up to order 8 and in a buffer kept per
+/// thread up to order 160, one vector a call above. Each order is checked on a thread of
+/// its own, whose first call may create the buffer; the next two calls (a definite and an
+/// indefinite matrix, answers checked) then allocate nothing up to order 160, and one
+/// vector each above. A smaller order after a larger one reuses the buffer too.
 #[test]
-fn positive_definite_check_allocates_only_above_order_8() {
-    for n in 1..=10 {
+fn positive_definite_check_allocates_nothing_up_to_order_160() {
+    let matrices = |n: usize| {
         let definite = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.5 / n as f64 });
         let mut indefinite = definite.clone();
         indefinite[(n - 1, n - 1)] = -1.0;
-        is_positive_definite(definite.as_ref());
+        (definite, indefinite)
+    };
+    for n in (1..=12).chain([24, 64, 159, 160, 161, 200]) {
+        let (count, answers) = std::thread::spawn(move || {
+            let (definite, indefinite) = matrices(n);
+            is_positive_definite(definite.as_ref());
+            let before = allocations();
+            let answers = (
+                is_positive_definite(definite.as_ref()),
+                is_positive_definite(indefinite.as_ref()),
+            );
+            (allocations() - before, answers)
+        })
+        .join()
+        .unwrap();
+        assert_eq!(answers, (true, false), "n = {n}");
+        assert_eq!(count, if n <= 160 { 0 } else { 2 }, "n = {n}");
+    }
+    let (count, answers) = std::thread::spawn(move || {
+        let (big, small) = (matrices(100).0, matrices(30).1);
+        is_positive_definite(big.as_ref());
         let before = allocations();
         let answers = (
-            is_positive_definite(definite.as_ref()),
-            is_positive_definite(indefinite.as_ref()),
+            is_positive_definite(small.as_ref()),
+            is_positive_definite(big.as_ref()),
         );
-        let count = allocations() - before;
-        assert_eq!(answers, (true, false), "n = {n}");
-        assert_eq!(count, if n <= 8 { 0 } else { 2 }, "n = {n}");
-    }
+        (allocations() - before, answers)
+    })
+    .join()
+    .unwrap();
+    assert_eq!((count, answers), (0, (false, true)));
 }
 
 /// Orders 1 to 8 with one to `n` inputs: with an earlier solution's storage of the right

@@ -202,8 +202,9 @@ fn cross_weight_matches_the_eliminated_problem() {
 }
 
 /// `dlqr_into` gives `dlqr`'s result in an earlier result's storage: on the paper's
-/// design with a sweep of input weights (no allocation at order 4), on a system of order
-/// 12 (the general solver, which allocates nothing either once `out` holds its buffers)
+/// design with a sweep of input weights (no allocation at order 4), on systems of order
+/// 12 and 24 (the general solver, which allocates nothing either once `out` holds its
+/// buffers, nor does the check of an r of order 12)
 /// and back, with a cross weight, and through the errors.
 #[test]
 fn dlqr_into_matches_dlqr_and_does_not_allocate_at_the_papers_order() {
@@ -229,25 +230,28 @@ fn dlqr_into_matches_dlqr_and_does_not_allocate_at_the_papers_order() {
         assert_eq!(out, fresh, "rho = {rho}");
     }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(12);
-    let (n, m) = (12, 3);
-    let a = Mat::from_fn(n, n, |_, _| rng.random_range(-0.5..0.5));
-    let b = Mat::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
-    let cross = Mat::from_fn(n, m, |_, _| rng.random_range(-0.05..0.05));
-    let (qn, rn) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
-    for nw in [None, Some(cross.as_ref())] {
-        let run = |out: &mut lqg_control::Dlqr| {
-            dlqr_into(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw, out)
-        };
-        run(&mut out).unwrap();
-        // The general solver's buffers stay in `out`: the same shapes again allocate
-        // nothing.
-        let before = allocations();
-        run(&mut out).unwrap();
-        assert_eq!(allocations() - before, 0, "order 12, cross weight {nw:?}");
-        assert_eq!(
-            out,
-            dlqr(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw).unwrap()
-        );
+    // Order 12 with 3 inputs, and order 24 with 12 (r above order 8: its check once
+    // allocated a vector).
+    for (n, m) in [(12, 3), (24, 12)] {
+        let a = Mat::from_fn(n, n, |_, _| rng.random_range(-0.5..0.5));
+        let b = Mat::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+        let cross = Mat::from_fn(n, m, |_, _| rng.random_range(-0.05..0.05));
+        let (qn, rn) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
+        for nw in [None, Some(cross.as_ref())] {
+            let run = |out: &mut lqg_control::Dlqr| {
+                dlqr_into(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw, out)
+            };
+            run(&mut out).unwrap();
+            // The general solver's buffers stay in `out`: the same shapes again allocate
+            // nothing.
+            let before = allocations();
+            run(&mut out).unwrap();
+            assert_eq!(allocations() - before, 0, "order {n}, cross weight {nw:?}");
+            assert_eq!(
+                out,
+                dlqr(a.as_ref(), b.as_ref(), qn.as_ref(), rn.as_ref(), nw).unwrap()
+            );
+        }
     }
     // An unreachable unstable mode: dlqr's error; then the storage serves again.
     let (au, bu) = (mat![[1.2, 0.0], [0.0, 0.5]], mat![[0.0], [1.0]]);

@@ -84,8 +84,7 @@ fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
 
 /// Other shapes (one output, then a random model of order 12 on the general Riccati path),
 /// a non-identity `g`, a cross covariance `n` with and without `g`: the bits of `dlqe`,
-/// with `out` resized as needed, and at order 12 no allocation by the solver once `out` has
-/// the shapes.
+/// with `out` resized as needed, and at order 12 no allocation once `out` has the shapes.
 #[test]
 fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
     let p = paper();
@@ -115,13 +114,13 @@ fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
     ];
     for (k, (gk, qk, nk)) in cases.into_iter().enumerate() {
         dlqe_into(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk, &mut out).unwrap();
-        // The general Riccati solver's buffers stay in `out`: the same shapes again
-        // allocate nothing but the input check's vector when q is of order 12
-        // (`lqg_linalg::is_positive_semidefinite` allocates one above order 8).
+        // The general Riccati solver's buffers stay in `out`, and the input checks of the
+        // definite q (of order 12 in the last case) and r factor in a buffer kept per
+        // thread (`lqg_linalg::is_positive_definite`): the same shapes again allocate
+        // nothing.
         let before = allocations();
         dlqe_into(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk, &mut out).unwrap();
-        let check = usize::from(qk.nrows() > 8);
-        assert_eq!(allocations() - before, check, "case {k}");
+        assert_eq!(allocations() - before, 0, "case {k}");
         let fresh = dlqe(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk).unwrap();
         assert_eq!(out, fresh, "case {k}");
     }

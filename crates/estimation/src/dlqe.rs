@@ -176,9 +176,9 @@ pub fn dlqe(
 /// of the same shapes (the same `g`, `n` present or not), the call makes no heap
 /// allocation ([`dlqe`] allocates its results). Above order 8 the Riccati solver keeps
 /// its buffers in `out` and allocates as [`lqg_linalg::dare_into`] does (nothing up to
-/// order 160), and so do the input checks of a positive definite `q` and of `r`
-/// ([`lqg_linalg::is_positive_definite`] keeps its buffer per thread); a `q` that is
-/// only semidefinite is decided by an eigensolver, which allocates.
+/// order 160), and so do the input checks of `q` and `r`
+/// ([`lqg_linalg::is_positive_definite`] and, for a `q` that is only semidefinite,
+/// [`lqg_linalg::is_positive_semidefinite`] keep their buffers per thread).
 ///
 /// # Errors
 /// Those of [`dlqe`]. On error `out` keeps its storage but not necessarily its values:

@@ -111,7 +111,13 @@ thread_local! {
 /// matrix.
 ///
 /// # Algorithm
-/// Symmetric eigenvalues (faer's self-adjoint eigensolver, [`crate::seq`]).
+/// Symmetric eigenvalues (faer's self-adjoint eigensolver, as
+/// [`crate::seq::symmetric_eigenvalues`] runs it, with the same values).
+///
+/// # Allocation
+/// As [`is_positive_definite`]: none up to order 160 once the thread has checked a matrix
+/// of that order or larger (the eigenvalues and faer's scratch go to buffers kept per
+/// thread), one set a call above.
 ///
 /// ```
 /// use faer::mat;
@@ -125,12 +131,73 @@ pub fn is_positive_semidefinite(a: MatRef<'_, f64>) -> bool {
     if check::finite("a", a).is_err() || check::symmetric("a", a).is_err() {
         return false;
     }
-    let Ok(eigs) = crate::seq::symmetric_eigenvalues(a) else {
-        return false;
+    let semidefinite = |eigs: &[f64]| {
+        let top = eigs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let tol = 100.0 * n as f64 * f64::EPSILON * top;
+        eigs.iter().all(|&v| v >= -tol)
     };
-    let top = eigs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let tol = 100.0 * n as f64 * f64::EPSILON * top;
-    eigs.iter().all(|&v| v >= -tol)
+    if n <= KEPT_UP_TO {
+        // As in `is_positive_definite`.
+        let kept = EIGENVALUES.try_with(|cell| {
+            let mut kept = cell.try_borrow_mut().ok()?;
+            Some(kept.eigenvalues(a).is_some_and(semidefinite))
+        });
+        if let Ok(Some(verdict)) = kept {
+            return verdict;
+        }
+    }
+    crate::seq::symmetric_eigenvalues(a).is_ok_and(|eigs| semidefinite(&eigs))
+}
+
+/// The buffers of [`is_positive_semidefinite`] on one thread: the eigenvalues and faer's
+/// scratch, grown to the largest order up to [`KEPT_UP_TO`] the thread has checked.
+struct KeptEigenvalues {
+    values: Vec<f64>,
+    scratch: Option<faer::dyn_stack::MemBuffer>,
+    /// The size and alignment in bytes `scratch` was made for.
+    made_for: (usize, usize),
+}
+
+impl KeptEigenvalues {
+    /// The eigenvalues of the symmetric `a` (lower triangle), nondecreasing, by faer's
+    /// eigensolver as `seq::symmetric_eigenvalues` calls it; `None` when it fails.
+    fn eigenvalues(&mut self, a: MatRef<'_, f64>) -> Option<&[f64]> {
+        use faer::linalg::evd;
+        let n = a.nrows();
+        let no = evd::ComputeEigenvectors::No;
+        let req = evd::self_adjoint_evd_scratch::<f64>(n, no, faer::Par::Seq, Default::default());
+        let scratch = match self.scratch.as_mut() {
+            Some(buf)
+                if self.made_for.0 >= req.size_bytes() && self.made_for.1 >= req.align_bytes() =>
+            {
+                buf
+            }
+            _ => {
+                self.made_for = (req.size_bytes(), req.align_bytes());
+                self.scratch.insert(faer::dyn_stack::MemBuffer::new(req))
+            }
+        };
+        if self.values.len() < n {
+            self.values.resize(n, 0.0);
+        }
+        let values = &mut self.values[..n];
+        let done = evd::self_adjoint_evd(
+            a,
+            faer::ColMut::from_slice_mut(values).as_diagonal_mut(),
+            None,
+            faer::Par::Seq,
+            faer::dyn_stack::MemStack::new(scratch),
+            Default::default(),
+        );
+        dense::end_faer_simd();
+        done.ok().map(|()| &*values)
+    }
+}
+
+thread_local! {
+    /// [`is_positive_semidefinite`]'s buffers.
+    static EIGENVALUES: std::cell::RefCell<KeptEigenvalues> =
+        const { std::cell::RefCell::new(KeptEigenvalues { values: Vec::new(), scratch: None, made_for: (0, 0) }) };
 }
 
 /// Spectral radius $\rho(A) = \max_i |\lambda_i(A)|$; below one means Schur stable.
@@ -154,6 +221,25 @@ pub fn spectral_radius(a: MatRef<'_, f64>) -> Result<f64, LinalgError> {
 mod tests {
     use super::*;
     use faer::{Mat, mat};
+
+    /// The kept buffers give `seq::symmetric_eigenvalues`'s values bit for bit, also when
+    /// they were made for a larger order (the scratch is reused, the values sliced).
+    #[test]
+    fn kept_eigenvalues_are_those_of_seq() {
+        let mut kept = KeptEigenvalues {
+            values: Vec::new(),
+            scratch: None,
+            made_for: (0, 0),
+        };
+        for n in [1, 5, 9, 30, 100, 64, 3] {
+            let b = Mat::<f64>::from_fn(n, n, |i, j| ((i * 7 + j * 3) as f64 * 0.37).sin());
+            let s = &b + b.transpose();
+            let want = crate::seq::symmetric_eigenvalues(s.as_ref()).unwrap();
+            let got = kept.eigenvalues(s.as_ref()).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(got), bits(&want), "n = {n}");
+        }
+    }
 
     #[test]
     fn definiteness_edge_cases() {

@@ -1,12 +1,13 @@
 //! Allocation counts of the fixed-size paths (counting global allocator, this thread):
 //! `expm_into` allocates nothing up to order 8, `expm` only its result;
 //! `dare_into` nothing up to order 8, `dare` only its three results;
-//! `is_positive_definite` nothing up to order 160 (a buffer kept per thread above order
-//! 8), one vector above.
+//! `is_positive_definite` and `is_positive_semidefinite` nothing up to order 160 (buffers
+//! kept per thread), one set a call above.
 
 use faer::Mat;
 use lqg_linalg::{
     DareParams, DareSolution, dare, dare_into, expm, expm_into, is_positive_definite,
+    is_positive_semidefinite,
 };
 mod common;
 #[path = "../../../tests/support/counting_alloc.rs"]
@@ -85,6 +86,44 @@ fn positive_definite_check_allocates_nothing_up_to_order_160() {
     .join()
     .unwrap();
     assert_eq!((count, answers), (0, (false, true)));
+}
+
+/// `is_positive_semidefinite` keeps the eigenvalues and faer's scratch per thread up to
+/// order 160: after a thread's first call, a singular semidefinite matrix (rank n - 1) and
+/// an indefinite one allocate nothing (answers checked), and above order 160 they do.
+#[test]
+fn semidefinite_check_allocates_nothing_up_to_order_160() {
+    for n in [1, 2, 9, 24, 64, 160, 161] {
+        let (count, answers) = std::thread::spawn(move || {
+            // x x' + y y' + ... : the Gram matrix of n - 1 vectors (rank n - 1), and the
+            // same with its last diagonal entry made negative.
+            let v = Mat::<f64>::from_fn(n, n.saturating_sub(1).max(1), |i, j| {
+                if n == 1 {
+                    0.0
+                } else {
+                    ((i * 5 + j * 11) as f64 * 0.29).cos()
+                }
+            });
+            let semidefinite = &v * v.transpose();
+            let mut indefinite = semidefinite.clone();
+            indefinite[(n - 1, n - 1)] -= 1.0;
+            is_positive_semidefinite(semidefinite.as_ref());
+            let before = allocations();
+            let answers = (
+                is_positive_semidefinite(semidefinite.as_ref()),
+                is_positive_semidefinite(indefinite.as_ref()),
+            );
+            (allocations() - before, answers)
+        })
+        .join()
+        .unwrap();
+        assert_eq!(answers, (true, false), "n = {n}");
+        if n <= 160 {
+            assert_eq!(count, 0, "n = {n}");
+        } else {
+            assert!(count > 0, "n = {n}: the counter sees faer's buffers");
+        }
+    }
 }
 
 /// Orders 1 to 8 with one to `n` inputs: with an earlier solution's storage of the right

@@ -83,8 +83,9 @@ fn dlqe_into_matches_dlqe_and_does_not_allocate_at_the_papers_order() {
 }
 
 /// Other shapes (one output, then a random model of order 12 on the general Riccati path),
-/// a non-identity `g`, a cross covariance `n` with and without `g`: the bits of `dlqe`,
-/// with `out` resized as needed, and at order 12 no allocation once `out` has the shapes.
+/// a non-identity `g`, a cross covariance `n` with and without `g`, a singular `q`: the
+/// bits of `dlqe`, with `out` resized as needed, and at order 12 no allocation once `out`
+/// has the shapes.
 #[test]
 fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
     let p = paper();
@@ -107,17 +108,21 @@ fn dlqe_into_matches_dlqe_on_other_shapes_and_weights() {
     let cross = Mat::from_fn(nw, ny, |_, _| rng.random_range(-0.05..0.05));
     let cross_n = Mat::from_fn(n, ny, |_, _| rng.random_range(-0.05..0.05));
     let qn = Mat::<f64>::identity(n, n);
+    // Semidefinite: no noise on the last state (its check runs the eigensolver).
+    let mut q_singular = qn.clone();
+    q_singular[(n - 1, n - 1)] = 0.0;
     let cases = [
         (Some(g.as_ref()), q.as_ref(), None),
         (Some(g.as_ref()), q.as_ref(), Some(cross.as_ref())),
         (None, qn.as_ref(), Some(cross_n.as_ref())),
+        (None, q_singular.as_ref(), None),
     ];
     for (k, (gk, qk, nk)) in cases.into_iter().enumerate() {
         dlqe_into(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk, &mut out).unwrap();
-        // The general Riccati solver's buffers stay in `out`, and the input checks of the
-        // definite q (of order 12 in the last case) and r factor in a buffer kept per
-        // thread (`lqg_linalg::is_positive_definite`): the same shapes again allocate
-        // nothing.
+        // The general Riccati solver's buffers stay in `out`, and the input checks of q
+        // (of order 12 in the last two cases, definite then singular) and r keep their
+        // buffers per thread (`lqg_linalg::is_positive_definite`,
+        // `is_positive_semidefinite`): the same shapes again allocate nothing.
         let before = allocations();
         dlqe_into(a.as_ref(), gk, c.as_ref(), qk, r.as_ref(), nk, &mut out).unwrap();
         assert_eq!(allocations() - before, 0, "case {k}");

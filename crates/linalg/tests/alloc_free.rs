@@ -4,7 +4,7 @@
 //! `is_positive_definite` and `is_positive_semidefinite` nothing up to order 160 (buffers
 //! kept per thread), one set a call above.
 
-use faer::Mat;
+use faer::{Mat, MatRef};
 use lqg_linalg::{
     DareParams, DareSolution, dare, dare_into, expm, expm_into, is_positive_definite,
     is_positive_semidefinite,
@@ -44,11 +44,27 @@ fn expm_into_does_not_allocate_up_to_order_8() {
     }
 }
 
+/// On a new thread (so with none of the buffers a check keeps per thread): `check` on
+/// `warm`, then the allocations of `check` on `a` and on `b`, with its two answers.
+fn counted_on_a_new_thread(
+    check: fn(MatRef<'_, f64>) -> bool,
+    [warm, a, b]: [Mat<f64>; 3],
+) -> (usize, (bool, bool)) {
+    std::thread::spawn(move || {
+        check(warm.as_ref());
+        let before = allocations();
+        let answers = (check(a.as_ref()), check(b.as_ref()));
+        (allocations() - before, answers)
+    })
+    .join()
+    .unwrap()
+}
+
 /// `is_positive_definite` factors on the stack up to order 8 and in a buffer kept per
-/// thread up to order 160, one vector a call above. Each order is checked on a thread of
-/// its own, whose first call may create the buffer; the next two calls (a definite and an
-/// indefinite matrix, answers checked) then allocate nothing up to order 160, and one
-/// vector each above. A smaller order after a larger one reuses the buffer too.
+/// thread up to order 160, one vector a call above. After a thread's first call (which
+/// may create the buffer), a definite and an indefinite matrix (answers checked) allocate
+/// nothing up to order 160, and one vector each above; a smaller order after a larger one
+/// reuses the buffer too.
 #[test]
 fn positive_definite_check_allocates_nothing_up_to_order_160() {
     let matrices = |n: usize| {
@@ -58,34 +74,17 @@ fn positive_definite_check_allocates_nothing_up_to_order_160() {
         (definite, indefinite)
     };
     for n in (1..=12).chain([24, 64, 159, 160, 161, 200]) {
-        let (count, answers) = std::thread::spawn(move || {
-            let (definite, indefinite) = matrices(n);
-            is_positive_definite(definite.as_ref());
-            let before = allocations();
-            let answers = (
-                is_positive_definite(definite.as_ref()),
-                is_positive_definite(indefinite.as_ref()),
-            );
-            (allocations() - before, answers)
-        })
-        .join()
-        .unwrap();
+        let (definite, indefinite) = matrices(n);
+        let (count, answers) = counted_on_a_new_thread(
+            is_positive_definite,
+            [definite.clone(), definite, indefinite],
+        );
         assert_eq!(answers, (true, false), "n = {n}");
         assert_eq!(count, if n <= 160 { 0 } else { 2 }, "n = {n}");
     }
-    let (count, answers) = std::thread::spawn(move || {
-        let (big, small) = (matrices(100).0, matrices(30).1);
-        is_positive_definite(big.as_ref());
-        let before = allocations();
-        let answers = (
-            is_positive_definite(small.as_ref()),
-            is_positive_definite(big.as_ref()),
-        );
-        (allocations() - before, answers)
-    })
-    .join()
-    .unwrap();
-    assert_eq!((count, answers), (0, (false, true)));
+    let (big, small) = (matrices(100).0, matrices(30).1);
+    let counted = counted_on_a_new_thread(is_positive_definite, [big.clone(), small, big]);
+    assert_eq!(counted, (0, (false, true)));
 }
 
 /// `is_positive_semidefinite` keeps the eigenvalues and faer's scratch per thread up to
@@ -94,29 +93,22 @@ fn positive_definite_check_allocates_nothing_up_to_order_160() {
 #[test]
 fn semidefinite_check_allocates_nothing_up_to_order_160() {
     for n in [1, 2, 9, 24, 64, 160, 161] {
-        let (count, answers) = std::thread::spawn(move || {
-            // x x' + y y' + ... : the Gram matrix of n - 1 vectors (rank n - 1), and the
-            // same with its last diagonal entry made negative.
-            let v = Mat::<f64>::from_fn(n, n.saturating_sub(1).max(1), |i, j| {
-                if n == 1 {
-                    0.0
-                } else {
-                    ((i * 5 + j * 11) as f64 * 0.29).cos()
-                }
-            });
-            let semidefinite = &v * v.transpose();
-            let mut indefinite = semidefinite.clone();
-            indefinite[(n - 1, n - 1)] -= 1.0;
-            is_positive_semidefinite(semidefinite.as_ref());
-            let before = allocations();
-            let answers = (
-                is_positive_semidefinite(semidefinite.as_ref()),
-                is_positive_semidefinite(indefinite.as_ref()),
-            );
-            (allocations() - before, answers)
-        })
-        .join()
-        .unwrap();
+        // The Gram matrix of n - 1 vectors (rank n - 1; zero at order 1), and the same
+        // with its last diagonal entry lowered by one.
+        let v = Mat::<f64>::from_fn(n, n.saturating_sub(1).max(1), |i, j| {
+            if n == 1 {
+                0.0
+            } else {
+                ((i * 5 + j * 11) as f64 * 0.29).cos()
+            }
+        });
+        let semidefinite = &v * v.transpose();
+        let mut indefinite = semidefinite.clone();
+        indefinite[(n - 1, n - 1)] -= 1.0;
+        let (count, answers) = counted_on_a_new_thread(
+            is_positive_semidefinite,
+            [semidefinite.clone(), semidefinite, indefinite],
+        );
         assert_eq!(answers, (true, false), "n = {n}");
         if n <= 160 {
             assert_eq!(count, 0, "n = {n}");

@@ -299,7 +299,7 @@ pub fn dare(
 ///
 /// For repeated solves in a loop (parameter sweeps, gain scheduling, a real-time loop that
 /// must not allocate): with `out` from an earlier solve of the same shapes, the call makes
-/// no heap allocation up to order 160; [`dare`] allocates its three results.
+/// no heap allocation (tested up to order 200); [`dare`] allocates its three results.
 /// - Up to order 8 the fixed-size path needs no buffers.
 /// - Above, or when the fixed-size path declines the problem (see [`dare`]'s errors), the
 ///   general solver keeps its buffers in `out.workspace` (a [`DareWorkspace`], created by
@@ -307,7 +307,8 @@ pub fn dare(
 ///   faer's LU and Cholesky factorizations' (from orders 10 and 24 on) included. A
 ///   buffer grows when a solve takes a step (a Woodbury step of higher rank, a
 ///   Newton step) that the earlier solves into `out` did not take.
-/// - Above order 160 the closed-loop eigenvalues come from faer, which allocates.
+/// - Above order 160 the closed-loop eigenvalues come from faer, whose buffers (scratch,
+///   real and imaginary parts) the workspace keeps too.
 ///
 /// # Errors
 /// Those of [`dare`]. On error `out` keeps its storage, but its eigenvalue vector may have
@@ -859,7 +860,7 @@ struct Work {
     tm: Vec<f64>,   // n x m: A'XB + S
     res: Vec<f64>,  // n x n residual
     smith: SmithWork,
-    eig_work: Vec<f64>,
+    eig_work: eig::EigWork,
     /// The doubling's result, then the refinement's iterate.
     x: Vec<f64>,
     /// The Woodbury steps: the factor of $G$ (`n x r`), $P = H F$, $M$ and its factor.
@@ -904,7 +905,7 @@ impl Work {
             tm: vec![0.0; n * m],
             res: vec![0.0; nn],
             smith: SmithWork::default(),
-            eig_work: Vec::new(),
+            eig_work: eig::EigWork::default(),
             x: Vec::with_capacity(nn),
             // Sized on first use: the Woodbury steps and the refinement do not always run.
             factor: Vec::new(),
@@ -1679,7 +1680,7 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
         (&p.a, &p.q)
     };
     let mut eigs = Vec::new();
-    let mut work = Vec::new();
+    let mut work = eig::EigWork::default();
     if eig::eigenvalues_in_place(&mut eigs, ta, n, &mut work).is_err() {
         eigs.clear();
     }

@@ -98,23 +98,34 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<c64>, LinalgError> {
     }
     let a = dense::to_vec(a);
     let mut out = Vec::with_capacity(n);
-    let mut work = Vec::new();
+    let mut work = EigWork::default();
     eigenvalues_in_place(&mut out, &a, n, &mut work)?;
     Ok(out)
+}
+
+/// The scratch of [`eigenvalues_in_place`], for callers that solve repeatedly.
+#[derive(Default)]
+pub(crate) struct EigWork {
+    /// Up to [`FRANCIS_UP_TO`], the copy of the matrix and three vectors (`n * n + 3 * n`
+    /// entries); above it, the real and imaginary parts faer writes (`2 * n`).
+    f: Vec<f64>,
+    /// faer's scratch above [`FRANCIS_UP_TO`], with the size and alignment in bytes it was
+    /// made for (remade when faer asks for more).
+    faer: Option<faer::dyn_stack::MemBuffer>,
+    faer_for: (usize, usize),
 }
 
 /// Eigenvalues of the `n x n` matrix stored column-major in `a`, written to `out` (cleared
 /// first) in the order of [`eigenvalues`].
 ///
-/// `work` is scratch; it grows to `n * n + 3 * n` entries on first use, after which
-/// repeated calls of the same order do not allocate (`out` needs capacity `n`). Orders
-/// above [`FRANCIS_UP_TO`] go to faer, which allocates. The input must be finite
-/// (unchecked).
+/// `work` is scratch, sized on first use, after which repeated calls of the same order
+/// (or, above [`FRANCIS_UP_TO`], of no larger order) do not allocate (`out` needs
+/// capacity `n`). The input must be finite (unchecked).
 pub(crate) fn eigenvalues_in_place(
     out: &mut Vec<c64>,
     a: &[f64],
     n: usize,
-    work: &mut Vec<f64>,
+    work: &mut EigWork,
 ) -> Result<(), LinalgError> {
     debug_assert_eq!(a.len(), n * n);
     out.clear();
@@ -122,10 +133,11 @@ pub(crate) fn eigenvalues_in_place(
         return Ok(());
     }
     if n > FRANCIS_UP_TO {
-        faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n))?;
+        faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n), work)?;
         out.sort_by(|x, y| order(x, modulus(x), y, modulus(y)));
         return Ok(());
     }
+    let work = &mut work.f;
     let need = n * n + 3 * n;
     if work.len() < need {
         work.resize(need, 0.0);
@@ -225,28 +237,49 @@ extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
 /// instructions a call.
 const MAX_SHIFTS: usize = 10;
 
-/// Eigenvalues by faer (Hessenberg reduction, multishift QR with aggressive early
-/// deflation, eigenvalues only), sequential, appended to `out` unsorted.
-fn faer_eigenvalues(out: &mut Vec<c64>, a: MatRef<'_, f64>) -> Result<(), LinalgError> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::evd::{self, ComputeEigenvectors, EvdParams};
-    let n = a.nrows();
-    let mut params = <EvdParams as faer::Auto<f64>>::auto();
+/// faer's parameters for [`faer_eigenvalues`]: its defaults with the capped shift count
+/// and deflation window.
+fn faer_params() -> faer::Spec<faer::linalg::evd::EvdParams, f64> {
+    let mut params = <faer::linalg::evd::EvdParams as faer::Auto<f64>>::auto();
     params.schur.recommended_shift_count = shift_count;
     params.schur.recommended_deflation_window = deflation_window;
-    let params: faer::Spec<EvdParams, f64> = faer::Spec::new(params);
-    let mut re = faer::diag::Diag::<f64>::zeros(n);
-    let mut im = faer::diag::Diag::<f64>::zeros(n);
+    faer::Spec::new(params)
+}
+
+/// Eigenvalues by faer (Hessenberg reduction, multishift QR with aggressive early
+/// deflation, eigenvalues only), sequential, appended to `out` unsorted; the real and
+/// imaginary parts and faer's scratch in `work`, kept for the next call.
+fn faer_eigenvalues(
+    out: &mut Vec<c64>,
+    a: MatRef<'_, f64>,
+    work: &mut EigWork,
+) -> Result<(), LinalgError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors};
+    let n = a.nrows();
+    let params = faer_params();
     let no = ComputeEigenvectors::No;
-    let mut buf = MemBuffer::new(evd::evd_scratch::<f64>(n, no, no, Par::Seq, params));
+    let req = evd::evd_scratch::<f64>(n, no, no, Par::Seq, params);
+    let EigWork { f, faer, faer_for } = work;
+    let buf = match faer.as_mut() {
+        Some(buf) if faer_for.0 >= req.size_bytes() && faer_for.1 >= req.align_bytes() => buf,
+        _ => {
+            *faer_for = (req.size_bytes(), req.align_bytes());
+            faer.insert(MemBuffer::new(req))
+        }
+    };
+    if f.len() < 2 * n {
+        f.resize(2 * n, 0.0);
+    }
+    let (re, im) = f[..2 * n].split_at_mut(n);
     evd::evd_real(
         a,
-        re.as_mut(),
-        im.as_mut(),
+        faer::ColMut::from_slice_mut(re).as_diagonal_mut(),
+        faer::ColMut::from_slice_mut(im).as_diagonal_mut(),
         None,
         None,
         Par::Seq,
-        MemStack::new(&mut buf),
+        MemStack::new(buf),
         params,
     )
     .map_err(|_| LinalgError::NoConvergence {
@@ -255,8 +288,11 @@ fn faer_eigenvalues(out: &mut Vec<c64>, a: MatRef<'_, f64>) -> Result<(), Linalg
         residual: f64::NAN,
     })?;
     dense::end_faer_simd();
-    let (re, im) = (re.column_vector(), im.column_vector());
-    out.extend((0..n).map(|i| c64::new(re[i] + 0.0, im[i] + 0.0)));
+    out.extend(
+        re.iter()
+            .zip(im.iter())
+            .map(|(&x, &y)| c64::new(x + 0.0, y + 0.0)),
+    );
     Ok(())
 }
 
@@ -1221,7 +1257,7 @@ pub(crate) mod tests {
         for n in [24, 64, 101] {
             let a = Stream(77 + n as u64).matrix(n);
             let flat = dense::to_vec(a.as_ref());
-            let (mut got, mut work) = (Vec::new(), Vec::new());
+            let (mut got, mut work) = (Vec::new(), EigWork::default());
             eigenvalues_in_place(&mut got, &flat, n, &mut work).unwrap();
             let mut h = flat.clone();
             let (mut scale, mut v, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -1311,17 +1347,58 @@ pub(crate) mod tests {
         check(&eig(&a), &want, 1e-14);
     }
 
+    /// Above [`FRANCIS_UP_TO`], faer's path into kept buffers gives the bits of faer's
+    /// eigensolver run as it allocates (a fresh scratch of the exact size and fresh
+    /// `Diag`s), also when the buffers were made for a larger order.
+    #[test]
+    fn kept_faer_buffers_give_the_bits_of_fresh_ones() {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::evd::{self, ComputeEigenvectors};
+        let mut work = EigWork::default();
+        for n in [240, 170, 200] {
+            let a = Stream(900 + n as u64).matrix(n);
+            let mut got = Vec::new();
+            faer_eigenvalues(&mut got, a.as_ref(), &mut work).unwrap();
+            let params = faer_params();
+            let no = ComputeEigenvectors::No;
+            let mut re = faer::diag::Diag::<f64>::zeros(n);
+            let mut im = faer::diag::Diag::<f64>::zeros(n);
+            let mut buf = MemBuffer::new(evd::evd_scratch::<f64>(n, no, no, Par::Seq, params));
+            let stack = MemStack::new(&mut buf);
+            evd::evd_real(
+                a.as_ref(),
+                re.as_mut(),
+                im.as_mut(),
+                None,
+                None,
+                Par::Seq,
+                stack,
+                params,
+            )
+            .unwrap();
+            let (re, im) = (re.column_vector(), im.column_vector());
+            for (i, z) in got.iter().enumerate() {
+                assert_eq!(
+                    (z.re.to_bits(), z.im.to_bits()),
+                    ((re[i] + 0.0).to_bits(), (im[i] + 0.0).to_bits()),
+                    "n = {n}, eigenvalue {i}"
+                );
+            }
+        }
+        assert!(work.faer_for.0 > 0 && work.f.len() == 2 * 240);
+    }
+
     #[test]
     fn in_place_reuses_its_buffers() {
         // Same order twice: no reallocation of `work` or `out`.
         let a = dense::to_vec(Stream(9).matrix(6).as_ref());
-        let (mut out, mut work) = (Vec::new(), Vec::new());
+        let (mut out, mut work) = (Vec::new(), EigWork::default());
         eigenvalues_in_place(&mut out, &a, 6, &mut work).unwrap();
-        let (pw, po, first) = (work.as_ptr(), out.as_ptr(), out.clone());
+        let (pw, po, first) = (work.f.as_ptr(), out.as_ptr(), out.clone());
         eigenvalues_in_place(&mut out, &a, 6, &mut work).unwrap();
-        assert_eq!((work.as_ptr(), out.as_ptr()), (pw, po));
+        assert_eq!((work.f.as_ptr(), out.as_ptr()), (pw, po));
         assert_eq!(out, first);
-        assert_eq!(work.len(), 6 * 6 + 3 * 6);
+        assert_eq!(work.f.len(), 6 * 6 + 3 * 6);
     }
 
     #[test]

@@ -59,7 +59,7 @@ pub fn stein(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<SteinSolution, Li
     check::finite("a", a)?;
     check::finite("q", q)?;
     let av = dense::to_vec(a);
-    let mut work = Vec::new();
+    let mut work = eig::EigWork::default();
     let mut eigs = Vec::new();
     eig::eigenvalues_in_place(&mut eigs, &av, n, &mut work)?;
     if let Some(&top) = eigs.first()

@@ -448,7 +448,7 @@ mod tests {
         // The general routine on slices (the public `crate::eigenvalues` now takes the
         // fixed-size path for these orders).
         let mut want = Vec::new();
-        let mut work = Vec::new();
+        let mut work = crate::eig::EigWork::default();
         crate::eig::eigenvalues_in_place(&mut want, a.as_flattened(), N, &mut work).unwrap();
         let mut got = Vec::new();
         eigenvalues(a, &mut got).unwrap();

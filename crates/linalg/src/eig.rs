@@ -134,7 +134,9 @@ pub(crate) fn eigenvalues_in_place(
     }
     if n > FRANCIS_UP_TO {
         faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n), work)?;
-        out.sort_by(|x, y| order(x, modulus(x), y, modulus(y)));
+        // Unstable, so in place (the stable sort takes a heap buffer above 4 kB, order
+        // 256): `order` is total, ties are equal bits, so the result is the same.
+        out.sort_unstable_by(|x, y| order(x, modulus(x), y, modulus(y)));
         return Ok(());
     }
     let work = &mut work.f;

@@ -164,8 +164,9 @@ fn dare_into_does_not_allocate_up_to_order_8() {
 }
 
 /// The general path (orders above 8) into a solution that has held one solve of the same
-/// shapes makes no allocation, at order 200 too (faer's eigenvalues above order 160 keep
-/// their buffers in the workspace; they allocated 3 times a call before 2026-12-22): the
+/// shapes makes no allocation, at orders 200 and 400 too (faer's eigenvalues above order
+/// 160 keep their buffers in the workspace; they allocated 3 times a call before
+/// 2026-12-22, and their sort once from order 256): the
 /// factorizations too keep their buffers in the workspace (faer's Cholesky
 /// factorizations, from order 24 on, of Q-hat and of M in the Woodbury steps of rank 24
 /// or more, allocated 2 or 4 times a call before 2026-12-22). Over one to n / 2 inputs,
@@ -178,7 +179,7 @@ fn dare_into_reuses_the_general_workspace() {
     let params = DareParams::default();
     // (n, m, cross weight, ill-conditioned r): dare's allocations at 20d4497 (not
     // counted for the shifted problem and above order 64).
-    let cases: [(usize, usize, bool, bool, Option<usize>); 16] = [
+    let cases: [(usize, usize, bool, bool, Option<usize>); 17] = [
         (9, 1, false, false, Some(43)),
         (9, 4, true, false, Some(35)),
         (12, 2, false, true, None),
@@ -195,6 +196,7 @@ fn dare_into_reuses_the_general_workspace() {
         (128, 32, true, false, None),
         (160, 40, false, false, None),
         (200, 50, true, false, None),
+        (400, 20, false, false, None),
     ];
     for (n, m, cross, shifted, before_dare) in cases {
         let ([a, b, q, r], s) = dare_case(n, m, cross, shifted);

@@ -299,7 +299,7 @@ pub fn dare(
 ///
 /// For repeated solves in a loop (parameter sweeps, gain scheduling, a real-time loop that
 /// must not allocate): with `out` from an earlier solve of the same shapes, the call makes
-/// no heap allocation (tested up to order 200); [`dare`] allocates its three results.
+/// no heap allocation (tested up to order 400); [`dare`] allocates its three results.
 /// - Up to order 8 the fixed-size path needs no buffers.
 /// - Above, or when the fixed-size path declines the problem (see [`dare`]'s errors), the
 ///   general solver keeps its buffers in `out.workspace` (a [`DareWorkspace`], created by

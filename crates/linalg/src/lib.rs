@@ -8,7 +8,7 @@
 //!   $A^T X A - X - (A^T X B + S)(R + B^T X B)^{-1}(B^T X A + S^T) + Q = 0$, verified, with
 //!   [`dare_condition`] for a condition estimate and a forward-error bound; [`dare_into`]
 //!   solves into an earlier solution's storage, its buffers included (no allocation;
-//!   tested up to order 200).
+//!   tested up to order 400).
 //! - [`stein`]: $X = A X A^T + Q$ for Schur-stable $A$.
 //! - [`eigenvalues`], [`spectral_radius`], [`symmetrize`], [`is_positive_definite`],
 //!   [`is_positive_semidefinite`].

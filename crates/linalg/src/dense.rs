@@ -590,6 +590,51 @@ impl LargeLlt {
     }
 }
 
+/// faer scratch kept between calls: made for the first request, remade only when a later
+/// one needs more size or alignment.
+pub(crate) struct KeptScratch {
+    buf: Option<faer::dyn_stack::MemBuffer>,
+    /// The size and alignment in bytes `buf` was made for.
+    made_for: (usize, usize),
+}
+
+impl KeptScratch {
+    /// No buffer yet.
+    pub(crate) const fn new() -> Self {
+        Self {
+            buf: None,
+            made_for: (0, 0),
+        }
+    }
+
+    /// A buffer that serves `req`.
+    pub(crate) fn get(
+        &mut self,
+        req: faer::dyn_stack::StackReq,
+    ) -> &mut faer::dyn_stack::MemBuffer {
+        let need = (req.size_bytes(), req.align_bytes());
+        let fits = self.made_for.0 >= need.0 && self.made_for.1 >= need.1;
+        if !fits || self.buf.is_none() {
+            self.made_for = need;
+            self.buf = None;
+        }
+        self.buf
+            .get_or_insert_with(|| faer::dyn_stack::MemBuffer::new(req))
+    }
+
+    /// Whether a buffer is kept.
+    #[cfg(test)]
+    pub(crate) fn is_kept(&self) -> bool {
+        self.buf.is_some()
+    }
+}
+
+impl Default for KeptScratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Factors the symmetric `src` (its lower triangle is read) into `l`, a matrix of its
 /// shape, as `Llt::new(src, Side::Lower)` does: its lower triangle on zeros, faer's
 /// `cholesky_in_place` (sequential, default parameters, no regularization) with

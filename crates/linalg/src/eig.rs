@@ -109,10 +109,8 @@ pub(crate) struct EigWork {
     /// Up to [`FRANCIS_UP_TO`], the copy of the matrix and three vectors (`n * n + 3 * n`
     /// entries); above it, the real and imaginary parts faer writes (`2 * n`).
     f: Vec<f64>,
-    /// faer's scratch above [`FRANCIS_UP_TO`], with the size and alignment in bytes it was
-    /// made for (remade when faer asks for more).
-    faer: Option<faer::dyn_stack::MemBuffer>,
-    faer_for: (usize, usize),
+    /// faer's scratch above [`FRANCIS_UP_TO`].
+    faer: dense::KeptScratch,
 }
 
 /// Eigenvalues of the `n x n` matrix stored column-major in `a`, written to `out` (cleared
@@ -256,20 +254,14 @@ fn faer_eigenvalues(
     a: MatRef<'_, f64>,
     work: &mut EigWork,
 ) -> Result<(), LinalgError> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::dyn_stack::MemStack;
     use faer::linalg::evd::{self, ComputeEigenvectors};
     let n = a.nrows();
     let params = faer_params();
     let no = ComputeEigenvectors::No;
     let req = evd::evd_scratch::<f64>(n, no, no, Par::Seq, params);
-    let EigWork { f, faer, faer_for } = work;
-    let buf = match faer.as_mut() {
-        Some(buf) if faer_for.0 >= req.size_bytes() && faer_for.1 >= req.align_bytes() => buf,
-        _ => {
-            *faer_for = (req.size_bytes(), req.align_bytes());
-            faer.insert(MemBuffer::new(req))
-        }
-    };
+    let EigWork { f, faer } = work;
+    let buf = faer.get(req);
     if f.len() < 2 * n {
         f.resize(2 * n, 0.0);
     }
@@ -1387,7 +1379,7 @@ pub(crate) mod tests {
                 );
             }
         }
-        assert!(work.faer_for.0 > 0 && work.f.len() == 2 * 240);
+        assert!(work.faer.is_kept() && work.f.len() == 2 * 240);
     }
 
     #[test]

@@ -153,9 +153,7 @@ pub fn is_positive_semidefinite(a: MatRef<'_, f64>) -> bool {
 /// scratch, grown to the largest order up to [`KEPT_UP_TO`] the thread has checked.
 struct KeptEigenvalues {
     values: Vec<f64>,
-    scratch: Option<faer::dyn_stack::MemBuffer>,
-    /// The size and alignment in bytes `scratch` was made for.
-    made_for: (usize, usize),
+    scratch: dense::KeptScratch,
 }
 
 impl KeptEigenvalues {
@@ -166,17 +164,7 @@ impl KeptEigenvalues {
         let n = a.nrows();
         let no = evd::ComputeEigenvectors::No;
         let req = evd::self_adjoint_evd_scratch::<f64>(n, no, faer::Par::Seq, Default::default());
-        let scratch = match self.scratch.as_mut() {
-            Some(buf)
-                if self.made_for.0 >= req.size_bytes() && self.made_for.1 >= req.align_bytes() =>
-            {
-                buf
-            }
-            _ => {
-                self.made_for = (req.size_bytes(), req.align_bytes());
-                self.scratch.insert(faer::dyn_stack::MemBuffer::new(req))
-            }
-        };
+        let scratch = self.scratch.get(req);
         if self.values.len() < n {
             self.values.resize(n, 0.0);
         }
@@ -197,7 +185,7 @@ impl KeptEigenvalues {
 thread_local! {
     /// [`is_positive_semidefinite`]'s buffers.
     static EIGENVALUES: std::cell::RefCell<KeptEigenvalues> =
-        const { std::cell::RefCell::new(KeptEigenvalues { values: Vec::new(), scratch: None, made_for: (0, 0) }) };
+        const { std::cell::RefCell::new(KeptEigenvalues { values: Vec::new(), scratch: dense::KeptScratch::new() }) };
 }
 
 /// Spectral radius $\rho(A) = \max_i |\lambda_i(A)|$; below one means Schur stable.
@@ -228,8 +216,7 @@ mod tests {
     fn kept_eigenvalues_are_those_of_seq() {
         let mut kept = KeptEigenvalues {
             values: Vec::new(),
-            scratch: None,
-            made_for: (0, 0),
+            scratch: dense::KeptScratch::new(),
         };
         for n in [1, 5, 9, 30, 100, 64, 3] {
             let b = Mat::<f64>::from_fn(n, n, |i, j| ((i * 7 + j * 3) as f64 * 0.37).sin());

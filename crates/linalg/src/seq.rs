@@ -335,7 +335,7 @@ impl Cholesky {
         }
         // Where it fails, and with what: faer does not say. The unblocked factorization of
         // a copy does, or else (a rounding apart) factors `a` itself.
-        let mut copy: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
+        let mut copy = dense::to_vec(a);
         match dense::cholesky_in_place(&mut copy, n) {
             Err((pivot, value)) => Err(LinalgError::NotPositiveDefinite {
                 name: "a",

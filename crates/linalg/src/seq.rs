@@ -485,6 +485,64 @@ mod tests {
     /// Shapes that do not fit are errors naming the argument, never panics (faer's
     /// methods assert); an indefinite matrix has no Cholesky factor, and the error gives
     /// the failing pivot: diag(1, 4, -2) fails at pivot 2 with value -2, exactly.
+    /// Where faer's factorization fails and the unblocked one of the copy succeeds (a
+    /// rounding apart: the last pivot of a singular Gram matrix, which faer's FMA kernels
+    /// round below zero and the plain products above), `new` returns the unblocked factor.
+    #[test]
+    fn a_pivot_at_the_rounding_edge_takes_the_unblocked_factor() {
+        let mut taken = 0;
+        for n in 4..9 {
+            for seed in 0..3 {
+                // L L' with L's last diagonal entry 0: singular, so its last pivot is a
+                // rounding error, shifted here by k ulps.
+                let l = Mat::from_fn(n, n, |i, j| {
+                    if i < j || (i, j) == (n - 1, n - 1) {
+                        0.0
+                    } else {
+                        (0.3 + seed as f64 + 0.37 * i as f64 + 1.91 * j as f64).sin()
+                    }
+                });
+                let gram = &l * l.transpose();
+                for k in -4..=4 {
+                    let mut a = gram.clone();
+                    a[(n - 1, n - 1)] += k as f64 * f64::EPSILON * gram[(n - 1, n - 1)];
+                    let mut faer_factor = Mat::zeros(n, n);
+                    let mut scratch = MemBuffer::new(
+                        faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+                            n,
+                            Par::Seq,
+                            Default::default(),
+                        ),
+                    );
+                    let mut unblocked = dense::to_vec(a.as_ref());
+                    if dense::llt_factor(&mut faer_factor, a.as_ref(), &mut scratch)
+                        || dense::cholesky_in_place(&mut unblocked, n).is_err()
+                    {
+                        continue;
+                    }
+                    taken += 1;
+                    let chol = Cholesky::new(a.as_ref()).unwrap();
+                    let f = &chol.l;
+                    assert_eq!(*f, Mat::from_fn(n, n, |i, j| unblocked[i + j * n]));
+                    for j in 0..n {
+                        assert!(f[(j, j)] > 0.0);
+                    }
+                    let err = (f * f.transpose() - &a).norm_max();
+                    assert!(
+                        err <= 8.0 * n as f64 * f64::EPSILON * a.norm_max(),
+                        "{err:e}"
+                    );
+                }
+            }
+        }
+        // faer's kernels round differently from the plain products only with FMA.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            assert!(taken > 0, "no matrix took the unblocked factor");
+        }
+        let _ = taken;
+    }
+
     #[test]
     fn bad_arguments_are_typed_errors() {
         fn dim<T>(r: Result<T, LinalgError>) -> String {

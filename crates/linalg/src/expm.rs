@@ -44,8 +44,10 @@ pub struct ExpmOutput {
 ///
 /// - [`LinalgError::Empty`] if `a` has no entries, [`LinalgError::Dimension`] if it is not
 ///   square, [`LinalgError::NonFinite`] (named `a`) if an entry is NaN or infinite.
-/// - [`LinalgError::NonFinite`] named `expm(a)` if $e^A$ overflows, e.g. `a = [[710]]`;
-///   the error carries the first non-finite entry (column-major order).
+/// - [`LinalgError::NonFinite`] named `expm(a)` if $e^A$ overflows, e.g. `a = [[710]]`,
+///   or its evaluation does (entries near `f64::MAX` that do not cancel: some triangular
+///   `a` with a finite $e^A$ among them); the error carries the first non-finite entry
+///   (column-major order).
 ///
 /// # Accuracy
 ///
@@ -98,8 +100,10 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
 ///
 /// - [`LinalgError::Empty`] if `a` has no entries, [`LinalgError::Dimension`] if it is not
 ///   square, [`LinalgError::NonFinite`] (named `a`) if an entry is NaN or infinite.
-/// - [`LinalgError::NonFinite`] named `expm(a)` if $e^A$ overflows, e.g. `a = [[710]]`;
-///   the error carries the first non-finite entry (column-major order).
+/// - [`LinalgError::NonFinite`] named `expm(a)` if $e^A$ overflows, e.g. `a = [[710]]`,
+///   or its evaluation does (entries near `f64::MAX` that do not cancel: some triangular
+///   `a` with a finite $e^A$ among them); the error carries the first non-finite entry
+///   (column-major order).
 ///
 /// # Accuracy
 ///
@@ -545,14 +549,41 @@ impl PowerNorms {
     }
 }
 
-/// Smallest s >= 0 with 2^{-s} eta <= θ_13.
+/// Smallest s >= 0 with 2^{-s} eta <= θ_13 (`u32::MAX` for an infinite `eta`: only to
+/// compare; the count itself comes from [`squarings_13`]).
 pub(crate) fn squarings_for(eta: f64) -> u32 {
     if eta <= THETA_13 {
         0
     } else {
-        // eta <= ||A||_1 < 2^1024, so s <= 1022.
         (eta / THETA_13).log2().ceil() as u32
     }
+}
+
+/// The squarings of the degree-13 approximant: [`squarings_for`] of a finite `eta`
+/// (below `||A||_1`, so at most 1022), else (the column sums of `|A|` overflowed, and with
+/// them every power norm) the smallest s with `2^{-s} ||A||_1 <= θ_13`, from
+/// `log2_n1` = [`log2_norm1`]: at most 1025 + log2 n, where before the count was
+/// `u32::MAX` (an overflow in `6 s`, or four billion squarings).
+pub(crate) fn squarings_13(eta: f64, log2_n1: f64) -> u32 {
+    if eta.is_finite() {
+        squarings_for(eta)
+    } else {
+        (log2_n1 - THETA_13.log2()).ceil().max(0.0) as u32
+    }
+}
+
+/// `log2 ||A||_1` of the column-major `n x n` `a` (finite entries) from its 1-norm `n1`:
+/// `n1.log2()`, or where the column sums overflowed (`n1` infinite; the norm is below
+/// `n 2^1024`), `64 + log2 ||2^{-64} A||_1`.
+pub(crate) fn log2_norm1(a: &[f64], n: usize, n1: f64) -> f64 {
+    if n1.is_finite() || n == 0 {
+        return n1.log2();
+    }
+    let scaled = a
+        .chunks_exact(n)
+        .map(|col| col.iter().map(|x| scale_pow2(x.abs(), -64)).sum::<f64>())
+        .fold(0.0, f64::max);
+    64.0 + scaled.log2()
 }
 
 /// `log2 || |A|^p ||_1` for increasing `p`, by row-vector products `e' |A|^p` (exact:
@@ -856,7 +887,7 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
 
     let shape = shape_of(a, n);
     let n1 = norm1(a, n);
-    let log2_n1 = n1.log2();
+    let log2_n1 = log2_norm1(a, n, n1);
     for (x, y) in abs_a.iter_mut().zip(a) {
         *x = y.abs();
     }
@@ -946,7 +977,7 @@ fn expm_core(out: &mut [f64], a: &[f64], n: usize, work: &mut [f64]) -> ExpmInfo
                 mul(t, a4, a6, n);
                 p.n10 = Some(norm1(t, n));
             }
-            s = squarings_for(p.eta_13());
+            s = squarings_13(p.eta_13(), log2_n1);
             s += abs_powers.ell(13, log2_n1, s);
 
             let si = s as i32;
@@ -1809,6 +1840,31 @@ mod tests {
     /// Regression (found by the CLI fuzz target): entries near `f64::MAX` overflowed the
     /// |A|-power recursion (an i32 exponent overflow, a panic in debug builds). Now the
     /// exponential of a huge matrix is reported as overflowing, and a tiny one is exact.
+    /// Finite entries whose column sums overflow (1-norm above f64::MAX): the squarings
+    /// come from the logarithm of the scaled norm (about 1030), where the count was
+    /// `u32::MAX` (an overflow panic in debug builds, four billion squarings in release).
+    /// Both code paths (orders up to 8 and above).
+    #[test]
+    fn overflowing_norms_error_instead_of_panicking() {
+        let overflows = |a: &Mat<f64>| {
+            matches!(
+                expm(a.as_ref()),
+                Err(LinalgError::NonFinite {
+                    name: "expm(a)",
+                    ..
+                })
+            )
+        };
+        for n in [2, 5, 8, 9, 12] {
+            assert!(norm1(&dense::to_vec(Mat::<f64>::full(n, n, 1e308).as_ref()), n).is_infinite());
+            assert!(overflows(&Mat::full(n, n, 1e308)), "{n}");
+            let upper = Mat::from_fn(n, n, |i, j| if i <= j { 1e308 } else { 0.0 });
+            assert!(overflows(&upper), "{n}");
+            let mixed = Mat::from_fn(n, n, |i, j| 1e308 * ((7 * i + 3 * j) as f64).sin());
+            assert!(overflows(&mixed), "{n}");
+        }
+    }
+
     #[test]
     fn extreme_entries_error_instead_of_panicking() {
         for v in [1e308, f64::MAX, -1e308] {

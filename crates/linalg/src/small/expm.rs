@@ -11,8 +11,9 @@
 use super::{Sq, lu_factor, lu_solve_rows, mul, norm1_nan_inf, zeros};
 use crate::expm::{
     B3, B5, B7, B9, B13, ExpmInfo, MAX_ABS_POWER, PowerNorms, Shape, THETA, abs_scale_exponent,
-    check_result, ell_from, ell_zero_limit, exp_offdiag, keep_in_range, log2_scaled_max,
-    log2_upper, pow2, power_bound, scale_pow2, shape_of, squarings_for,
+    check_result, ell_from, ell_zero_limit, exp_offdiag, keep_in_range, log2_norm1,
+    log2_scaled_max, log2_upper, pow2, power_bound, scale_pow2, shape_of, squarings_13,
+    squarings_for,
 };
 use crate::{LinalgError, check, dense};
 use faer::{Mat, MatMut, MatRef};
@@ -336,7 +337,7 @@ fn fix_triangle<const N: usize>(x: &mut Sq<N>, a: &Sq<N>, shape: Shape, k: u32) 
 pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
     let shape = shape_of(a.as_flattened(), N);
     let n1 = norm1_nan_inf(a);
-    let log2_n1 = n1.log2();
+    let log2_n1 = log2_norm1(a.as_flattened(), N, n1);
     let mut abs_powers = AbsPowers::new(a);
 
     let mut a2 = mul(a, a);
@@ -415,7 +416,7 @@ pub(crate) fn expm_fixed<const N: usize>(a: &Sq<N>) -> (Sq<N>, ExpmInfo) {
             if squarings_for(p.eta_13()) > squarings_for(p.d8) {
                 p.n10 = Some(norm1_nan_inf(&mul(&a4, &a6)));
             }
-            s = squarings_for(p.eta_13());
+            s = squarings_13(p.eta_13(), log2_n1);
             s += abs_powers.ell(13, log2_n1, s);
 
             let si = s as i32;

@@ -1837,6 +1837,28 @@ mod tests {
         }
     }
 
+    /// Above order 160 the eigenvalues come from faer, whose solver failed an internal
+    /// assertion on entries near 1e307: the spectral radius, the Stein solver and the DARE
+    /// panicked. Scaled into range first (`eig::range_exponent`), they answer.
+    #[test]
+    fn entries_near_f64_max_above_order_160_are_answered() {
+        let n = 161;
+        let a = Mat::from_fn(n, n, |i, j| 1e308 * ((7 * i + 3 * j) as f64).sin());
+        let b = Mat::from_fn(n, 2, |i, j| ((i + 5 * j) as f64).cos());
+        let (q, r) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(2, 2));
+        let rho = crate::spectral_radius(a.as_ref()).unwrap();
+        assert!(rho > 1e307 && rho.is_finite(), "{rho:e}");
+        assert!(matches!(
+            crate::stein(a.as_ref(), q.as_ref()),
+            Err(LinalgError::NotStable { name: "a", .. })
+        ));
+        let p = DareParams::default();
+        assert!(matches!(
+            dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &p),
+            Err(LinalgError::NoStabilizingSolution { .. })
+        ));
+    }
+
     #[test]
     fn scalar_closed_form() {
         // x = a^2 x - a^2 b^2 x^2 / (r + b^2 x) + q  <=>  b^2 x^2 + (r - a^2 r - q b^2) x - q r = 0.

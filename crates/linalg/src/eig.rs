@@ -45,7 +45,9 @@ pub(crate) const DAT2: f64 = -0.4375;
 /// # Errors
 ///
 /// - [`LinalgError::Empty`] or [`LinalgError::Dimension`] if `a` is empty or not square;
-/// - [`LinalgError::NonFinite`] if an entry of `a` is NaN or infinite;
+/// - [`LinalgError::NonFinite`] if an entry of `a` is NaN or infinite (named `a`), or an
+///   eigenvalue is beyond `f64::MAX` (named `eigenvalues(a)`, its index in the sorted
+///   result as the row);
 /// - [`LinalgError::NoConvergence`] if the QR iteration does not converge (method
 ///   `"eigenvalues (Francis QR)"`, with the iterations spent on the window that failed and
 ///   its last subdiagonal relative to the neighbouring diagonal entries), or faer's solver
@@ -73,7 +75,9 @@ pub(crate) const DAT2: f64 = -0.4375;
 /// standardization of LAPACK `dlanv2` (Bai & Demmel 1993). See also Golub & Van Loan,
 /// *Matrix Computations*, 4th ed., algorithms 7.4.2 and 7.5.2. Orders up to 8 run the
 /// same steps on stack arrays, with the same bits and no allocation but the result's.
-/// Above order 160, faer's `eigenvalues`.
+/// Above order 160, faer's `eigenvalues`. On all paths, a matrix whose largest entry is
+/// above $2^{459}$ or below $2^{-459}$ is first scaled by a power of two into that range,
+/// as LAPACK `dgeev` does (and the eigenvalues back, exactly).
 ///
 /// # Example
 ///
@@ -131,10 +135,21 @@ pub(crate) fn eigenvalues_in_place(
         return Ok(());
     }
     if n > FRANCIS_UP_TO {
-        faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n), work)?;
+        let k = range_exponent(max_abs(a));
+        if k == 0 {
+            faer_eigenvalues(out, MatRef::from_column_major_slice(a, n, n), work)?;
+        } else {
+            // Only for entries out of range: a scaled copy (allocated).
+            let mut scaled = a.to_vec();
+            scale_entries(&mut scaled, k);
+            faer_eigenvalues(out, MatRef::from_column_major_slice(&scaled, n, n), work)?;
+        }
         // Unstable, so in place (the stable sort takes a heap buffer above 4 kB, order
         // 256): `order` is total, ties are equal bits, so the result is the same.
         out.sort_unstable_by(|x, y| order(x, modulus(x), y, modulus(y)));
+        if k != 0 {
+            unscale_eigenvalues(out, k)?;
+        }
         return Ok(());
     }
     let work = &mut work.f;
@@ -199,6 +214,10 @@ pub(crate) fn francis_eigenvalues(
     v: &mut [f64],
     w: &mut [f64],
 ) -> Result<(), LinalgError> {
+    let k = range_exponent(max_abs(h));
+    if k != 0 {
+        scale_entries(h, k);
+    }
     let (ilo, ihi) = balance(h, n, scale);
     for j in (0..ilo).chain(ihi + 1..n) {
         out.push(c64::new(h[j + j * n] + 0.0, 0.0));
@@ -210,6 +229,9 @@ pub(crate) fn francis_eigenvalues(
         francis_qr(out, h, n, ilo, ihi)?;
     }
     sort_small(out, scale);
+    if k != 0 {
+        unscale_eigenvalues(out, k)?;
+    }
     Ok(())
 }
 
@@ -287,6 +309,64 @@ fn faer_eigenvalues(
             .zip(im.iter())
             .map(|(&x, &y)| c64::new(x + 0.0, y + 0.0)),
     );
+    Ok(())
+}
+
+/// The power of two `2^k` by which the QR iteration sees the matrix with largest entry
+/// `top` (finite): 1 (`k = 0`) when `top` lies in `[2^-459, 2^459]`, else the one that
+/// brings `top` to about an end of that range. LAPACK `dgeev` scales into
+/// `[sqrt(safmin) / eps, eps / sqrt(safmin)]` (about `2^±459`) the same way, there by
+/// the exact ratio: nearer `f64::MAX` the iteration overflows (faer's solver, above order
+/// 160, failed an internal assertion from entries of about 1e307, and the Francis QR did
+/// not converge), and nearer the subnormals its tests lose digits. A power of two keeps
+/// the entries exact (but for those it makes subnormal, below `2^-1000` of the largest).
+#[inline(always)]
+pub(crate) fn range_exponent(top: f64) -> i32 {
+    const HIGH: f64 = crate::expm::pow2(459);
+    const LOW: f64 = crate::expm::pow2(-459);
+    if top > HIGH {
+        458 - top.log2().floor() as i32
+    } else if top > 0.0 && top < LOW {
+        -458 - top.log2().floor() as i32
+    } else {
+        0
+    }
+}
+
+/// The largest modulus of the entries of `a` (finite).
+#[inline(always)]
+pub(crate) fn max_abs(a: &[f64]) -> f64 {
+    a.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
+/// Scales `a` by `2^k` in place ([`range_exponent`]).
+#[inline(always)]
+pub(crate) fn scale_entries(a: &mut [f64], k: i32) {
+    for x in a {
+        *x = crate::expm::scale_pow2(*x, k);
+    }
+}
+
+/// Undoes [`range_exponent`]'s `2^k` on the eigenvalues `out` (exact, but for those that
+/// become subnormal); an eigenvalue beyond `f64::MAX` is a [`LinalgError::NonFinite`]
+/// named `eigenvalues(a)` (its index in `out` as the row).
+#[inline(always)]
+pub(crate) fn unscale_eigenvalues(out: &mut [c64], k: i32) -> Result<(), LinalgError> {
+    for (row, z) in out.iter_mut().enumerate() {
+        let (re, im) = (
+            crate::expm::scale_pow2(z.re, -k),
+            crate::expm::scale_pow2(z.im, -k),
+        );
+        if !(re.is_finite() && im.is_finite()) {
+            return Err(LinalgError::NonFinite {
+                name: "eigenvalues(a)",
+                row,
+                col: 0,
+                value: if re.is_finite() { im } else { re },
+            });
+        }
+        *z = c64::new(re, im);
+    }
     Ok(())
 }
 
@@ -1142,6 +1222,66 @@ pub(crate) mod tests {
             check(&eig(&a), &want, 1e-12);
             let (a, want) = similar(&[0.9, -0.7], &[(0.5, 0.5), (-0.2, 0.6)], seed + 100);
             check(&eig(&a), &want, 1e-12);
+        }
+    }
+
+    /// Entries near `f64::MAX` or near the subnormals: the QR sees the matrix scaled by a
+    /// power of two into LAPACK `dgeev`'s range, and the eigenvalues come back scaled
+    /// exactly. Before, the Francis QR did not converge at entries near 1e307 and faer's
+    /// solver (above order 160) failed an assertion. All three paths: stack arrays, the
+    /// Francis QR, faer.
+    #[test]
+    fn entries_near_the_ends_of_the_range_are_scaled() {
+        for n in [5, 40, 200] {
+            // S D S^-1 with S = I + (0.3 / sqrt n) R: cond(S) near 2 at every order.
+            let pairs = [(0.3, 0.8), (-1.0, 0.1)];
+            let reals: Vec<f64> = (0..n - 4)
+                .map(|k| -1.5 + 3.0 * k as f64 / (n - 4) as f64)
+                .collect();
+            let mut d = Mat::<f64>::zeros(n, n);
+            let mut want = Vec::new();
+            for (k, &(re, im)) in pairs.iter().enumerate() {
+                let j = 2 * k;
+                d[(j, j)] = re;
+                d[(j + 1, j + 1)] = re;
+                d[(j, j + 1)] = im;
+                d[(j + 1, j)] = -im;
+                want.extend([c64::new(re, im), c64::new(re, -im)]);
+            }
+            for (k, &x) in reals.iter().enumerate() {
+                d[(4 + k, 4 + k)] = x;
+                want.push(c64::new(x, 0.0));
+            }
+            let mut rng = Stream(7 + n as u64);
+            let c = 0.3 / (n as f64).sqrt();
+            let s = Mat::from_fn(n, n, |i, j| f64::from(u8::from(i == j)) + c * rng.next());
+            let a = &s * &d * inverse(&s);
+            assert!(a.norm_max() < 8.0);
+            for e in [1020, -1000] {
+                let scaled = Mat::from_fn(n, n, |i, j| crate::expm::scale_pow2(a[(i, j)], e));
+                assert!(e < 0 || scaled.norm_max() > 1e307);
+                let want: Vec<c64> = want
+                    .iter()
+                    .map(|z| {
+                        c64::new(
+                            crate::expm::scale_pow2(z.re, e),
+                            crate::expm::scale_pow2(z.im, e),
+                        )
+                    })
+                    .collect();
+                // As at unit scale: cond(S) about 2, eigenvalues 0.015 apart at n = 200.
+                let tol = crate::expm::scale_pow2(1e-12, e);
+                check(&eig(&scaled), &want, tol);
+            }
+        }
+        // An eigenvalue beyond f64::MAX: the all-(MAX / 2) matrix has n MAX / 2.
+        for n in [3, 40, 200] {
+            let a = Mat::full(n, n, f64::MAX / 2.0);
+            assert!(matches!(
+                eigenvalues(a.as_ref()),
+                Err(LinalgError::NonFinite { name: "eigenvalues(a)", row: 0, col: 0, value })
+                    if value == f64::INFINITY
+            ));
         }
     }
 

@@ -10,7 +10,10 @@
 
 use super::Sq;
 use crate::LinalgError;
-use crate::eig::{DAT1, DAT2, KEXSH, METHOD_QR, eig_2x2, reflector};
+use crate::eig::{
+    DAT1, DAT2, KEXSH, METHOD_QR, eig_2x2, max_abs, range_exponent, reflector, scale_entries,
+    unscale_eigenvalues,
+};
 use faer::{MatRef, c64};
 
 /// The eigenvalues of the finite square `a` by [`eigenvalues`] when its order is in
@@ -63,6 +66,10 @@ pub(crate) fn eigenvalues<const N: usize>(
     let mut v = [0.0; N];
     let mut w = [0.0; N];
     // As `crate::eig::francis_eigenvalues`.
+    let k = range_exponent(max_abs(hm.as_flattened()));
+    if k != 0 {
+        scale_entries(hm.as_flattened_mut(), k);
+    }
     let (ilo, ihi) = balance(&mut hm, &mut scale);
     for (j, col) in hm.iter().enumerate() {
         if j < ilo || j > ihi {
@@ -76,6 +83,9 @@ pub(crate) fn eigenvalues<const N: usize>(
         francis_qr(out, &mut hm, ilo, ihi)?;
     }
     crate::eig::sort_small(out, &mut scale);
+    if k != 0 {
+        unscale_eigenvalues(out, k)?;
+    }
     Ok(())
 }
 

@@ -69,8 +69,21 @@ pub fn finite(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError>
 
 /// Checks that the square matrix `a` is symmetric to within `100 n eps max|a_ij|`
 /// (the rounding of a product formed in a different order).
+///
+/// # Errors
+/// [`LinalgError::Dimension`] if `a` is not square (an empty `0 x 0` is symmetric),
+/// [`LinalgError::NotSymmetric`] with the largest difference `|a_ij - a_ji|` and where it
+/// is, if that exceeds the tolerance.
 pub fn symmetric(name: &'static str, a: MatRef<'_, f64>) -> Result<(), LinalgError> {
     let n = a.nrows();
+    if a.ncols() != n {
+        return Err(LinalgError::Dimension {
+            name,
+            expected: "a square matrix".into(),
+            rows: n,
+            cols: a.ncols(),
+        });
+    }
     // The largest entry does not depend on the order of the comparisons.
     let mut scale = 0.0_f64;
     for j in 0..n {
@@ -133,6 +146,19 @@ mod tests {
             }
         }
         assert!(finite("a", Mat::<f64>::zeros(9, 3).as_ref()).is_ok());
+    }
+
+    /// Before, 3 x 2 failed faer's bounds assertion and 2 x 3 checked its leading 2 x 2.
+    #[test]
+    fn symmetric_rejects_a_rectangular_matrix() {
+        for (rows, cols) in [(3, 2), (2, 3), (0, 3)] {
+            let a = Mat::<f64>::zeros(rows, cols);
+            assert_eq!(
+                symmetric("q", a.as_ref()).unwrap_err().to_string(),
+                format!("q: expected a square matrix, found {rows}x{cols}")
+            );
+        }
+        assert!(symmetric("q", Mat::<f64>::zeros(0, 0).as_ref()).is_ok());
     }
 
     #[test]

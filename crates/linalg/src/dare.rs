@@ -229,7 +229,9 @@ pub struct DareCondition {
 ///   closed loop's eigenvalue of modulus at least `1 - stability_margin`
 ///   ([`Obstruction::ClosedLoop`](crate::Obstruction::ClosedLoop));
 /// - [`LinalgError::NoConvergence`]: the relative residual stayed above
-///   [`DareParams::residual_tolerance`];
+///   [`DareParams::residual_tolerance`] (whatever the closed loop when the doubling ran
+///   out of [`DareParams::max_iterations`]: an unfinished iterate's unstable closed loop
+///   does not blame a mode);
 /// - [`LinalgError::Singular`]: `i + g h` singular in the doubling (possible only for
 ///   indefinite `q`).
 ///
@@ -938,6 +940,9 @@ struct Doubled {
     /// Steps of `iterations` in Woodbury form.
     low_rank_steps: usize,
     scaling: f64,
+    /// Stopped by `DareParams::max_iterations`, before any of its convergence tests (or a
+    /// diverging H) ended it.
+    exhausted: bool,
 }
 
 /// Structure-preserving doubling on the transformed problem; `X = c H_inf`.
@@ -984,6 +989,7 @@ fn doubling(
     let mut iterations = 0;
     let mut low_rank_steps = 0;
     let mut prev_change = f64::INFINITY;
+    let mut exhausted = false;
     // G_0 = c B_t' B_t has rank m, G_k at most rank m 2^k: while that rank is small and
     // H_k definite, the step runs in Woodbury form on a factor of G (`LowRankStep`).
     // The rank of the factor in `w.factor`, when it holds one.
@@ -1067,6 +1073,7 @@ fn doubling(
         }
         prev_change = change;
         if iterations == params.max_iterations {
+            exhausted = true;
             break;
         }
         if let Some(step) = low_rank {
@@ -1094,6 +1101,7 @@ fn doubling(
         iterations,
         low_rank_steps,
         scaling: c,
+        exhausted,
     })
 }
 
@@ -1533,15 +1541,24 @@ fn finish(
     let outcome = verified.and_then(|()| {
         let limit = 1.0 - params.stability_margin;
         let radius = eigs.first().map_or(0.0, |e| e.norm());
+        let no_convergence = LinalgError::NoConvergence {
+            method: "dare (structure-preserving doubling)",
+            iterations: d.iterations,
+            residual,
+        };
+        let converged = residual <= params.residual_tolerance;
         if !(radius < limit) {
+            // A doubling cut short by `max_iterations` that left the residual above the
+            // tolerance says nothing about the problem: its unstable closed loop is that
+            // of an unfinished iterate, which `diagnose` could misread (a weakly observed
+            // mode, for one, looks unobserved to its tolerance).
+            if d.exhausted && !converged {
+                return Err(no_convergence);
+            }
             return Err(diagnose(p, t, eigs[0]));
         }
-        if !(residual <= params.residual_tolerance) {
-            return Err(LinalgError::NoConvergence {
-                method: "dare (structure-preserving doubling)",
-                iterations: d.iterations,
-                residual,
-            });
+        if !converged {
+            return Err(no_convergence);
         }
         Ok(())
     });
@@ -2267,9 +2284,63 @@ mod tests {
             &params,
         );
         match e {
-            Err(LinalgError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 3),
+            Err(LinalgError::NoConvergence {
+                iterations,
+                residual,
+                ..
+            }) => {
+                assert_eq!(iterations, 3);
+                assert!(residual > params.residual_tolerance, "{residual:e}");
+            }
             other => panic!("expected NoConvergence, got {other:?}"),
         }
+    }
+
+    /// A doubling cut short by `max_iterations` is `NoConvergence` even when the closed
+    /// loop of its unfinished iterate is unstable. Here `q = 1e-14` weights the mode at 1
+    /// (solution `x = (q + sqrt(q^2 + 4q)) / 2`, about 1e-7): after one doubling that
+    /// mode looked unobserved to `diagnose`, which reported no stabilizing solution.
+    #[test]
+    fn a_doubling_cut_short_is_no_convergence_not_a_missing_solution() {
+        let (a, b, q, r) = (mat![[1.0]], mat![[1.0]], mat![[1e-14]], mat![[1.0]]);
+        let params = DareParams {
+            max_iterations: 1,
+            max_refinement_steps: 0,
+            ..DareParams::default()
+        };
+        match dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+        ) {
+            Err(LinalgError::NoConvergence {
+                iterations,
+                residual,
+                ..
+            }) => {
+                assert_eq!(iterations, 1);
+                assert!(residual > params.residual_tolerance, "{residual:e}");
+            }
+            other => panic!("expected NoConvergence, got {other:?}"),
+        }
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &DareParams::default(),
+        )
+        .unwrap();
+        let want = 0.5 * (1e-14 + (1e-28_f64 + 4e-14).sqrt());
+        assert!(
+            (sol.x[(0, 0)] - want).abs() <= 1e-13 * want,
+            "{:e}",
+            sol.x[(0, 0)]
+        );
     }
 
     /// `dare_into` gives `dare`'s result whatever storage it is handed: of other shapes

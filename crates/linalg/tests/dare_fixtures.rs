@@ -19,8 +19,10 @@ fn gain_matrix_definite(b: &Mat<f64>, r: &Mat<f64>, x: &Mat<f64>) -> bool {
 }
 
 /// Our relative error must be no worse than the best of SciPy, SLICOT and Octave on the
-/// same problem, up to a factor 10 and a floor of 1e-14 (a few ulps of a 2-norm over n^2
-/// entries): the accuracy contract of the numerical-core issue.
+/// same problem, with a floor of 1e-15 where a peer is exact (a few ulps of a 2-norm over
+/// n^2 entries): the accuracy contract of the numerical-core issue. (It allowed 10 times
+/// the best peer and a floor of 1e-14 before; no case needs either: the largest ratio to
+/// the best peer above order 8 is 0.12, DAREX 1.10.)
 #[test]
 fn darex_and_paper_cases_are_at_least_as_accurate_as_scipy_and_slicot() {
     let mut report = Vec::new();
@@ -78,7 +80,7 @@ fn darex_and_paper_cases_are_at_least_as_accurate_as_scipy_and_slicot() {
             .filter_map(|k| c[*k].as_f64())
             .collect();
         let best_peer = peers.iter().copied().fold(f64::INFINITY, f64::min);
-        let mut allowed = (10.0 * best_peer).max(1e-14);
+        let mut allowed = best_peer.max(1e-15);
         // Up to `compensated_up_to` (8 by default) the Newton refinement runs on a
         // compensated residual, which makes X correct to a few ulps even where every peer
         // loses digits (DAREX 2.5: SciPy 1.8e-8, SLICOT 8.6e-9): hold it to 1e-15. Above,

@@ -68,9 +68,10 @@ fn random_stabilizable_detectable_systems() {
 /// The formula-defined systems of `dare_large.json` (A = a_scale sin(1 + 3i + 7j),
 /// B = cos(2 + 5i + 11j), Q = I, R = I, spectral radius 1.2), solved by SciPy
 /// (`solve_discrete_are`) and SLICOT SB02OD in `scripts/oracles/dare_large.py`: our
-/// residual must be no larger than SciPy's (times 2, for the different norm rounding),
-/// and trace and Frobenius norm of X must agree with SciPy's to SciPy's own accuracy
-/// (its difference from SLICOT, with a floor of 1e-12).
+/// residual must be no larger than the smaller of theirs (observed: 0.46 times it at
+/// n = 16, 0.003 at n = 400), and trace and Frobenius norm of X must agree with SciPy's to
+/// within 10 times SciPy's own accuracy (its difference from SLICOT, with a floor of
+/// 1e-12).
 #[test]
 fn scalable_systems_up_to_n400_match_scipy() {
     for c in cases("dare_large.json") {
@@ -109,18 +110,25 @@ fn scalable_systems_up_to_n400_match_scipy() {
         let res = a.transpose() * x * &a - x - &ab * &k + &q;
         let ours = res.norm_l2() / x.norm_l2();
         let scipy = &c["scipy"];
-        let theirs = scipy["rel_residual"].as_f64().unwrap();
+        // No exact solution at these orders: the residual must be no worse than the better
+        // peer's (it was 2x SciPy's), and X must agree with SciPy's to within 10 times the
+        // disagreement of SciPy and SLICOT (whose own errors set that distance: ours has a
+        // residual 2 to 400 times smaller).
+        let theirs = scipy["rel_residual"]
+            .as_f64()
+            .unwrap()
+            .min(c["slicot"]["rel_residual"].as_f64().unwrap());
         let trace: f64 = (0..n).map(|i| x[(i, i)]).sum();
         let tol = c["scipy_vs_slicot_rel_diff"].as_f64().unwrap().max(1e-12);
         let want_trace = scipy["trace"].as_f64().unwrap();
         let want_fro = scipy["fro"].as_f64().unwrap();
         println!(
-            "n={n:3}: residual ours {ours:9.2e} scipy {theirs:9.2e}; trace diff {:9.2e}",
+            "n={n:3}: residual ours {ours:9.2e} better peer {theirs:9.2e}; trace diff {:9.2e}",
             (trace - want_trace).abs() / want_trace
         );
         assert!(
-            ours <= 2.0 * theirs,
-            "n={n}: residual {ours:e} > scipy {theirs:e}"
+            ours <= theirs,
+            "n={n}: residual {ours:e} > the better peer's {theirs:e}"
         );
         assert!(
             (trace - want_trace).abs() <= 10.0 * tol * want_trace,

@@ -685,7 +685,9 @@ impl Problem {
     /// $\tilde Q = Q + \alpha (A^T A - I)$, $\tilde R = R + \alpha B^T B$,
     /// $\tilde S = S + \alpha A^T B$ and the same closed loop. This is exact, and makes
     /// $\tilde R$ positive definite whenever $B$ has full column rank, so problems with
-    /// singular $R$ but positive definite $R + B^T X B$ (DAREX 1.1, 1.2, 1.4) are solved.
+    /// singular $R$ but positive definite $R + B^T X B$ (DAREX 1.1) are solved. (DAREX 1.2
+    /// and 1.4, whose $R + B^T X B$ is indefinite at the solution, are refused with
+    /// [`LinalgError::NotPositiveDefinite`]: the gain is not a minimizer there.)
     fn transform(&self) -> Result<Transformed, LinalgError> {
         let mut t = Transformed::default();
         self.transform_into(&mut t)?;

@@ -12,6 +12,9 @@
 //! Unlike faer's methods they never panic on their arguments: a shape that does not fit
 //! is a [`LinalgError::Dimension`] naming the argument, and a decomposition that fails is
 //! an error too ([`LinalgError::NoConvergence`], [`LinalgError::NotPositiveDefinite`]).
+//! Nor do they return NaNs for a NaN or infinite entry of a matrix they decompose or solve
+//! for: that is a [`LinalgError::NonFinite`] naming it (`matmul` alone multiplies what
+//! it is given).
 
 use crate::{LinalgError, dense};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -33,18 +36,41 @@ fn no_convergence(method: &'static str) -> LinalgError {
     }
 }
 
-/// The order of the square `a` (which may be empty), or the error naming it.
+/// The order of the square, finite `a` (which may be empty), or the error naming it.
 fn order(name: &'static str, a: MatRef<'_, f64>) -> Result<usize, LinalgError> {
     let n = a.nrows();
     crate::check::shape(name, a, n, n, || "a square matrix".into())?;
+    crate::check::finite(name, a)?;
     Ok(n)
 }
 
-/// Checks that `b` has `rows` rows, the order of the factored matrix.
+/// Checks that the finite `b` has `rows` rows, the order of the factored matrix.
 fn rows_of(b: MatRef<'_, f64>, rows: usize) -> Result<(), LinalgError> {
     crate::check::shape("b", b, rows, b.ncols(), || {
         format!("{rows} rows (the order of the factored matrix)")
-    })
+    })?;
+    crate::check::finite("b", b)
+}
+
+/// The first entry of `a` (column-major order) that is NaN or infinite, as a
+/// [`LinalgError::NonFinite`] named `a` with the entry's modulus: faer's SVD of such a
+/// matrix returns NaNs or fails.
+fn finite_entries<T: ComplexField<Real = f64>>(a: MatRef<'_, T>) -> Result<(), LinalgError> {
+    use faer::traits::math_utils::{abs, is_finite};
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let x = &a[(i, j)];
+            if !is_finite(x) {
+                return Err(LinalgError::NonFinite {
+                    name: "a",
+                    row: i,
+                    col: j,
+                    value: abs(x),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// $A B$ (faer's `matmul`, sequential).
@@ -65,10 +91,12 @@ pub fn matmul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, Linalg
 /// The singular values of `a`, nonincreasing (as `MatRef::singular_values`).
 ///
 /// # Errors
+/// [`LinalgError::NonFinite`] for a NaN or infinite entry (its modulus);
 /// [`LinalgError::NoConvergence`] when faer's SVD does not converge.
 pub fn singular_values<T: ComplexField<Real = f64>>(
     a: MatRef<'_, T>,
 ) -> Result<Vec<f64>, LinalgError> {
+    finite_entries(a)?;
     let (rows, cols) = a.shape();
     let mut s = faer::diag::Diag::<T>::zeros(rows.min(cols));
     let no = svd::ComputeSvdVectors::No;
@@ -113,8 +141,10 @@ pub struct Svd {
 /// The full SVD of `a` (faer's `svd`, as `MatRef::svd`).
 ///
 /// # Errors
+/// [`LinalgError::NonFinite`] for a NaN or infinite entry;
 /// [`LinalgError::NoConvergence`] when faer's SVD does not converge.
 pub fn svd(a: MatRef<'_, f64>) -> Result<Svd, LinalgError> {
+    crate::check::finite("a", a)?;
     let (rows, cols) = a.shape();
     let mut s = faer::diag::Diag::<f64>::zeros(rows.min(cols));
     let mut u = Mat::<f64>::zeros(rows, rows);
@@ -159,8 +189,9 @@ pub struct SymmetricEigen {
 /// faer's self-adjoint eigensolver (as `MatRef::self_adjoint_eigenvalues(Side::Lower)`).
 ///
 /// # Errors
-/// [`LinalgError::Dimension`] when `a` is not square; [`LinalgError::NoConvergence`]
-/// when faer's eigensolver does not converge.
+/// [`LinalgError::Dimension`] when `a` is not square; [`LinalgError::NonFinite`] for a NaN
+/// or infinite entry; [`LinalgError::NoConvergence`] when faer's eigensolver does not
+/// converge.
 pub fn symmetric_eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<f64>, LinalgError> {
     symmetric_evd(a, false).map(|e| e.values)
 }
@@ -219,7 +250,8 @@ impl Lu {
     /// pivot), whose solves are not finite: check the conditioning first.
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] when `a` is not square.
+    /// [`LinalgError::Dimension`] when `a` is not square; [`LinalgError::NonFinite`] for
+    /// a NaN or infinite entry.
     pub fn new(a: MatRef<'_, f64>) -> Result<Self, LinalgError> {
         use faer::linalg::lu::partial_pivoting::factor;
         let n = order("a", a)?;
@@ -246,7 +278,8 @@ impl Lu {
     /// $A^{-1} B$.
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows.
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows;
+    /// [`LinalgError::NonFinite`] for a NaN or infinite entry of `b`.
     pub fn solve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
         use faer::linalg::lu::partial_pivoting::solve;
         let n = self.lu.nrows();
@@ -274,13 +307,15 @@ impl Lu {
     /// a copy of $B$).
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its columns.
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its columns;
+    /// [`LinalgError::NonFinite`] for a NaN or infinite entry of `b`.
     pub fn rsolve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
         use faer::linalg::lu::partial_pivoting::solve;
         let n = self.lu.nrows();
         crate::check::shape("b", b, b.nrows(), n, || {
             format!("{n} columns (the order of the factored matrix)")
         })?;
+        crate::check::finite("b", b)?;
         let mut x = b.to_owned();
         let mut buf = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
             n,
@@ -316,7 +351,8 @@ impl Cholesky {
     /// Factors the symmetric `a` (its lower triangle is read).
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] when `a` is not square;
+    /// [`LinalgError::Dimension`] when `a` is not square; [`LinalgError::NonFinite`] for
+    /// a NaN or infinite entry;
     /// [`LinalgError::NotPositiveDefinite`] when faer finds it not positive definite (the
     /// pivot and its value are those of the unblocked factorization, which the crate's
     /// own solvers run).
@@ -351,7 +387,8 @@ impl Cholesky {
     /// $A^{-1} B$ (as `Llt::solve`: in place on a copy of $B$).
     ///
     /// # Errors
-    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows.
+    /// [`LinalgError::Dimension`] when `b` does not have the order of $A$ as its rows;
+    /// [`LinalgError::NonFinite`] for a NaN or infinite entry of `b`.
     pub fn solve(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
         rows_of(b, self.l.nrows())?;
         let mut x = b.to_owned();
@@ -610,6 +647,41 @@ mod tests {
                 ..
             })
         ));
+        // A NaN or infinite entry is named, where faer returned NaNs (or, for the SVD, may
+        // fail to converge).
+        let nonfinite = |r: Result<(), LinalgError>| match r {
+            Err(LinalgError::NonFinite { name, row, col, .. }) => (name, row, col),
+            other => panic!("not a non-finite error: {other:?}"),
+        };
+        let mut bad = spd(4);
+        bad[(2, 1)] = f64::NAN;
+        let at = ("a", 2, 1);
+        assert_eq!(nonfinite(Lu::new(bad.as_ref()).map(|_| ())), at);
+        assert_eq!(nonfinite(Cholesky::new(bad.as_ref()).map(|_| ())), at);
+        assert_eq!(nonfinite(symmetric_eigen(bad.as_ref()).map(|_| ())), at);
+        assert_eq!(
+            nonfinite(symmetric_eigenvalues(bad.as_ref()).map(|_| ())),
+            at
+        );
+        assert_eq!(nonfinite(svd(bad.as_ref()).map(|_| ())), at);
+        assert_eq!(nonfinite(singular_values(bad.as_ref()).map(|_| ())), at);
+        let mut bad_c = Mat::from_fn(3, 2, |i, j| c64::new(i as f64, j as f64));
+        bad_c[(1, 1)] = c64::new(0.0, f64::INFINITY);
+        assert_eq!(
+            nonfinite(singular_values(bad_c.as_ref()).map(|_| ())),
+            ("a", 1, 1)
+        );
+        let mut bad_b = sample(4, 2, 0.2);
+        bad_b[(3, 0)] = f64::NEG_INFINITY;
+        assert_eq!(nonfinite(lu.solve(bad_b.as_ref()).map(|_| ())), ("b", 3, 0));
+        assert_eq!(
+            nonfinite(chol.solve(bad_b.as_ref()).map(|_| ())),
+            ("b", 3, 0)
+        );
+        assert_eq!(
+            nonfinite(lu.rsolve(bad_b.transpose()).map(|_| ())),
+            ("b", 0, 3)
+        );
         // Empty matrices are square: the decompositions of order 0 exist.
         let empty = Mat::<f64>::zeros(0, 0);
         assert!(Lu::new(empty.as_ref()).is_ok() && Cholesky::new(empty.as_ref()).is_ok());

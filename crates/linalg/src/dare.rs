@@ -483,13 +483,20 @@ impl std::fmt::Debug for DareWorkspace {
 /// same data.
 ///
 /// # Errors
-/// The input errors of [`dare`], and [`LinalgError::Dimension`] when `solution` does not
-/// fit the data.
+/// The input errors of [`dare`], [`LinalgError::Dimension`] when `solution` does not fit
+/// the data, and [`LinalgError::NotStable`] (named `a - b solution.k`) when its gain does
+/// not stabilize (a solution from [`dare`] always does).
 ///
 /// # Accuracy
 /// `sep` comes from Hager's 1-norm estimator as refined by Higham (LAPACK `dlacn2`),
 /// which is almost always exact and never overestimates $\|\Omega^{-1}\|_1$; hence
-/// `condition` and `forward_error_bound` are estimates, reliable to a small factor.
+/// `condition` and `forward_error_bound` are estimates, reliable to a small factor. On the
+/// crate's test cases the estimate is exact but on two (DAREX 1.5: 0.82 of the true norm;
+/// 2.4: 0.99), and the bound covered every error of perturbed and of unfinished solutions
+/// but one built to defeat it, 18 % above the bound (DAREX 1.5, in the direction the
+/// estimate misses). The expansion is first order: for an `X` far from the solution (the
+/// second-order term comparable to the first) the bound can fall short too
+/// (`tests/dare_condition.rs`).
 ///
 /// # Algorithm
 /// Each application of $\Omega^{-1}$ or its adjoint is a Stein solve by Smith doubling
@@ -523,7 +530,12 @@ pub fn dare_condition(
     check::shape("solution.k", solution.k.as_ref(), m, n, || {
         format!("{m}x{n} (b' by a)")
     })?;
-    let t = p.transform()?;
+    // Sun's expansion is in the data's own S-free form. The shift that the solver applies
+    // to an ill-conditioned R changes the data (Q + alpha (A'A - I), R + alpha B'B), and
+    // measured with them this was another problem's number: 7.67 where the formula gives
+    // 3.5e5 and the first-order sensitivity is 3.9e4 (R = diag(1e-4, 1e4)). Only a
+    // singular R, which has no G = B R^-1 B', keeps the shift (see `condition` below).
+    let t = p.transform_unless_definite()?;
     let x = dense::to_vec(solution.x.as_ref());
     let k = dense::to_vec(solution.k.as_ref());
     let mut w = Work::new(n, m);
@@ -535,11 +547,28 @@ pub fn dare_condition(
     // Closed loop A_c = A - B K.
     let mut ac = p.a.clone();
     dense::gemm(&mut ac, true, -1.0, &p.b, Op::N, &k, Op::N, n, n, m);
+    // The expansion needs the Stein operator of a stable closed loop: for an X that does
+    // not stabilize, every field was NaN.
+    let mut eigs = Vec::with_capacity(n);
+    eig::eigenvalues_in_place(&mut eigs, &ac, n, &mut eig::EigWork::default())?;
+    if let Some(&top) = eigs.first().filter(|e| !(e.norm() < 1.0)) {
+        return Err(LinalgError::NotStable {
+            name: "a - b solution.k",
+            eigenvalue: top,
+        });
+    }
     let inv_norm = inverse_stein_norm1(&ac, n);
     let sep = 1.0 / inv_norm;
-    // Perturbation expansion of Sun (1998) in the S-free form (A_hat, G, Q_hat).
+    // Perturbation expansion of Sun (1998) in the S-free form (A_hat, G, Q_hat). With the
+    // shift (singular R), the data are those of the shifted equation, whose solution is
+    // Y = X - alpha I with the same closed loop: its Y A_c enters, for the sensitivity of
+    // X (= that of Y) relative to ||X||.
+    let mut y = x.clone();
+    for i in 0..n {
+        y[i + i * n] -= t.shift;
+    }
     let mut xac = vec![0.0; nn];
-    dense::gemm(&mut xac, false, 1.0, &x, Op::N, &ac, Op::N, n, n, n);
+    dense::gemm(&mut xac, false, 1.0, &y, Op::N, &ac, Op::N, n, n, n);
     let xac_n = dense::norm_fro(&xac);
     let x_n = dense::norm_fro(&x).max(f64::MIN_POSITIVE);
     let condition = inv_norm
@@ -688,6 +717,7 @@ impl Problem {
     /// singular $R$ but positive definite $R + B^T X B$ (DAREX 1.1) are solved. (DAREX 1.2
     /// and 1.4, whose $R + B^T X B$ is indefinite at the solution, are refused with
     /// [`LinalgError::NotPositiveDefinite`]: the gain is not a minimizer there.)
+    #[cfg(test)]
     fn transform(&self) -> Result<Transformed, LinalgError> {
         let mut t = Transformed::default();
         self.transform_into(&mut t)?;
@@ -696,6 +726,25 @@ impl Problem {
 
     /// [`Problem::transform`] into the storage of `t`.
     fn transform_into(&self, t: &mut Transformed) -> Result<(), LinalgError> {
+        self.transform_shifting(t, false)
+    }
+
+    /// The S-free form of the data themselves: shifted only when $R$ is singular (where
+    /// $G = B R^{-1} B^T$ does not exist), not when it is merely ill-conditioned. For
+    /// [`dare_condition`], whose expansion is in the data's own terms.
+    fn transform_unless_definite(&self) -> Result<Transformed, LinalgError> {
+        let mut t = Transformed::default();
+        self.transform_shifting(&mut t, true)?;
+        Ok(t)
+    }
+
+    /// [`Problem::transform_into`]; with `only_singular`, a positive definite $R$ is never
+    /// shifted, however ill-conditioned.
+    fn transform_shifting(
+        &self,
+        t: &mut Transformed,
+        only_singular: bool,
+    ) -> Result<(), LinalgError> {
         let (n, m) = (self.n, self.m);
         let Transformed {
             a,
@@ -716,7 +765,7 @@ impl Problem {
             let (lo, hi) = d.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
                 (lo.min(v), hi.max(v))
             });
-            (lo / hi) * (lo / hi) > 1e-8
+            (only_singular && lo > 0.0) || (lo / hi) * (lo / hi) > 1e-8
         };
         if let Err((pivot, value)) = plain {
             // Singular but semidefinite R is handled by the shift; indefinite R is not a

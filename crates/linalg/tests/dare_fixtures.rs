@@ -163,8 +163,10 @@ fn scipy_accepts_but_we_reject_the_unobserved_marginal_mode() {
     }
 }
 
-/// The forward-error bound must bound the actual error against the exact solution, and
-/// the condition estimate must flag the ill-conditioned DAREX examples.
+/// The forward-error bound must bound the actual error against the exact solution, at
+/// `dare`'s own solutions, whose errors (below 1e-16) sit under the bound's rounding
+/// floor: a smoke test of every fixture. The bound is tested where it can fail, against
+/// deliberately inaccurate solutions, in `tests/dare_condition.rs`.
 #[test]
 fn forward_error_bound_covers_the_true_error() {
     for c in cases("dare_cases.json") {

@@ -65,6 +65,68 @@ fn random_stabilizable_detectable_systems() {
     }
 }
 
+/// Random systems of orders 2 to 40 (the fixed-size path, the general one, the Woodbury
+/// steps) with weights that are only semidefinite and a cross term: the joint weight
+/// `[Q S; S' R] = Z'Z + diag(0, 0.05 I)` with `Z = [C D]` of `p` rows, `p` from 1 to n, so
+/// `Q = C'C` is singular when `p < n` (the pair is detectable, not observable, in general
+/// position) and `S = C'D`. The solution must be symmetric, positive semidefinite and
+/// stabilizing, with a small residual and a stationary gain
+/// `(R + B'XB) K = B'XA + S'`. The other property test has definite Q and no S.
+#[test]
+fn random_semidefinite_weights_with_cross_terms() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let params = DareParams::default();
+    for trial in 0..120 {
+        let n = 2 + (trial * 7) % 39;
+        let m = 1 + trial % n.min(10);
+        let p = 1 + (trial / 3) % n;
+        let radius = 0.5 + 1.0 * rng.random::<f64>();
+        let mut normal = || -> f64 { rng.sample(StandardNormal) };
+        let a = Mat::from_fn(n, n, |_, _| normal() * radius / (n as f64).sqrt());
+        let b = Mat::from_fn(n, m, |_, _| normal());
+        let c = Mat::from_fn(p, n, |_, _| normal());
+        let d = Mat::from_fn(p, m, |_, _| normal());
+        let sym =
+            |x: Mat<f64>| Mat::from_fn(x.nrows(), x.ncols(), |i, j| 0.5 * (x[(i, j)] + x[(j, i)]));
+        let q = sym(c.transpose() * &c);
+        let s = c.transpose() * &d;
+        let r = sym(d.transpose() * &d + Mat::<f64>::identity(m, m) * 0.05);
+        let sol = dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            Some(s.as_ref()),
+            &params,
+        )
+        .unwrap_or_else(|e| panic!("trial {trial} (n={n}, m={m}, p={p}): {e}"));
+        let at = format!("trial {trial} (n={n}, m={m}, p={p})");
+        assert!(sol.residual < 1e-13, "{at}: residual {:e}", sol.residual);
+        for i in 0..n {
+            for j in 0..i {
+                assert_eq!(sol.x[(i, j)], sol.x[(j, i)], "{at}");
+            }
+        }
+        let rho = spectral_radius((&a - &b * &sol.k).as_ref()).unwrap();
+        assert!(rho < 1.0, "{at}: closed-loop radius {rho}");
+        let eig = lqg_linalg::seq::symmetric_eigenvalues(sol.x.as_ref()).unwrap();
+        let top = eig.iter().fold(0.0_f64, |t, v| t.max(v.abs()));
+        assert!(
+            eig[0] >= -1e-12 * top,
+            "{at}: X has eigenvalue {:e}",
+            eig[0]
+        );
+        let lhs = (&r + b.transpose() * &sol.x * &b) * &sol.k;
+        let rhs = b.transpose() * &sol.x * &a + s.transpose();
+        let scale = rhs.norm_l2().max(1.0);
+        assert!(
+            (&lhs - &rhs).norm_l2() <= 1e-11 * scale,
+            "{at}: stationarity {:e}",
+            (&lhs - &rhs).norm_l2() / scale
+        );
+    }
+}
+
 /// The formula-defined systems of `dare_large.json` (A = a_scale sin(1 + 3i + 7j),
 /// B = cos(2 + 5i + 11j), Q = I, R = I, spectral radius 1.2), solved by SciPy
 /// (`solve_discrete_are`) and SLICOT SB02OD in `scripts/oracles/dare_large.py`: our

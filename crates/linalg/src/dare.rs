@@ -2171,18 +2171,44 @@ mod tests {
     #[test]
     fn indefinite_cost_makes_r_plus_bxb_indefinite() {
         // a = 0.5, b = 1, q = -10, r = 1: both roots of x^2 + 10.75 x + 10 = 0 give 1 + x < 0.
+        // The stabilizing root is x = (-10.75 - sqrt(75.5625)) / 2 = -9.7213 (closed loop
+        // 0.5 / (1 + x) = -0.057), where r + b'xb = -8.7213: the gain is no minimizer.
         let e = solve(mat![[0.5]], mat![[1.0]], mat![[-10.0]], mat![[1.0]]);
         assert!(
             matches!(
                 e,
                 Err(LinalgError::NotPositiveDefinite {
                     name: "r + b'xb",
-                    ..
-                }) | Err(LinalgError::NoStabilizingSolution { .. })
-                    | Err(LinalgError::Singular { .. })
+                    pivot: 0,
+                    value,
+                }) if (value + 8.7213).abs() < 1e-4
             ),
             "{e:?}"
         );
+    }
+
+    /// The doubling's first `W = I + G H` is singular when `q = -r / b^2` in a scalar
+    /// problem (`G = b^2 / r`, `H = q`, balanced by the same factor): `Singular`, with the
+    /// pivot ratio 0. Also as one mode of a 2x2 whose other mode is fine.
+    #[test]
+    fn singular_doubling_step_is_reported() {
+        for (a, b, q) in [
+            (mat![[0.5]], mat![[1.0]], mat![[-1.0]]),
+            (
+                mat![[0.5, 0.0], [0.0, 0.2]],
+                mat![[1.0], [0.0]],
+                mat![[-1.0, 0.0], [0.0, 1.0]],
+            ),
+        ] {
+            let e = solve(a, b, q, mat![[1.0]]);
+            assert_eq!(
+                e.unwrap_err(),
+                LinalgError::Singular {
+                    name: "i + g h (doubling)",
+                    pivot_ratio: 0.0
+                }
+            );
+        }
     }
 
     #[test]

@@ -1606,7 +1606,15 @@ fn finish(
             if d.exhausted && !converged {
                 return Err(no_convergence);
             }
-            return Err(diagnose(p, t, eigs[0]));
+            return Err(match diagnose(p, t, eigs[0]) {
+                // No mode to blame, and the iterate overflowed: the solver failed (the
+                // solution itself may be beyond f64, as for a = 1e200, b = q = r = 1).
+                LinalgError::NoStabilizingSolution {
+                    reason: Obstruction::ClosedLoop,
+                    ..
+                } if !residual.is_finite() => no_convergence,
+                blamed => blamed,
+            });
         }
         if !converged {
             return Err(no_convergence);
@@ -1752,19 +1760,30 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
     if eig::eigenvalues_in_place(&mut eigs, ta, n, &mut work).is_err() {
         eigs.clear();
     }
-    let scale = dense::norm_fro(ta) + dense::norm_fro(&p.b) + dense::norm_fro(tq) + 1.0;
-    let tol = 1e-8 * scale;
+    // The PBH tests on blocks normalized to unit norm: with one tolerance on the sum of
+    // the norms, A's scale swamped B's (a = 1e200, b = 1 was "unreachable").
+    let unit = |norm: f64| if norm > 0.0 { 1.0 / norm } else { 1.0 };
+    let (sa, sb, sq) = (
+        unit(dense::norm_fro(ta)),
+        unit(dense::norm_fro(&p.b)),
+        unit(dense::norm_fro(tq)),
+    );
+    let tol = 1e-8;
+    // Eigenvalues below the QR's resolution (backward error about eps ||A||) are rounding
+    // noise of a smaller, possibly stable, eigenvalue: they blame nothing. (At entries of
+    // 1e200, the ten zero eigenvalues of a rank-2 A came out near 1e185.)
+    let resolution = 64.0 * n as f64 * f64::EPSILON * dense::norm_fro(ta);
     for &lambda in &eigs {
         let modulus = lambda.norm();
-        if modulus < 1.0 - 1e-8 {
+        if modulus < 1.0 - 1e-8 || modulus <= resolution {
             break;
         }
         let ctrb = Mat::<c64>::from_fn(n, n + m, |i, j| {
             if j < n {
                 let v = c64::new(ta[i + j * n], 0.0);
-                if i == j { v - lambda } else { v }
+                (if i == j { v - lambda } else { v }) * sa
             } else {
-                c64::new(p.b[i + (j - n) * n], 0.0)
+                c64::new(p.b[i + (j - n) * n] * sb, 0.0)
             }
         });
         if min_singular_value(ctrb) <= tol {
@@ -1777,9 +1796,9 @@ fn diagnose(p: &Problem, t: &Transformed, closed_loop_top: c64) -> LinalgError {
             let obsv = Mat::<c64>::from_fn(2 * n, n, |i, j| {
                 if i < n {
                     let v = c64::new(ta[i + j * n], 0.0);
-                    if i == j { v - lambda } else { v }
+                    (if i == j { v - lambda } else { v }) * sa
                 } else {
-                    c64::new(tq[(i - n) + j * n], 0.0)
+                    c64::new(tq[(i - n) + j * n] * sq, 0.0)
                 }
             });
             if min_singular_value(obsv) <= tol {
@@ -1920,11 +1939,13 @@ mod tests {
             crate::stein(a.as_ref(), q.as_ref()),
             Err(LinalgError::NotStable { name: "a", .. })
         ));
+        // Its solution is beyond f64 (see the test below).
         let p = DareParams::default();
-        assert!(matches!(
-            dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &p),
-            Err(LinalgError::NoStabilizingSolution { .. })
-        ));
+        let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &p);
+        assert!(
+            matches!(e, Err(LinalgError::NoConvergence { residual, .. }) if !residual.is_finite()),
+            "{e:?}"
+        );
     }
 
     #[test]
@@ -2185,6 +2206,34 @@ mod tests {
             ),
             "{e:?}"
         );
+    }
+
+    /// Data whose solution is beyond f64 (a = 1e200: x near a^2) are a failure of the
+    /// solver, not a missing solution. `diagnose` blamed them: its reachability test added
+    /// the norms of A and B into one tolerance, so b = 1 could not reach a mode of 1e200
+    /// (Unreachable); and at order 12 (a rank-2 A of entries 1e200, two inputs) it blamed
+    /// the rounding noise (about 1e185) of the ten zero eigenvalues. Now the blocks are
+    /// normalized, eigenvalues below the QR's resolution are skipped, and an overflowed
+    /// iterate with no mode to blame is NoConvergence. Smaller entries still solve.
+    #[test]
+    fn solutions_beyond_f64_are_no_convergence_not_unreachable() {
+        let p = DareParams::default();
+        let n = 12;
+        let big = Mat::from_fn(n, n, |i, j| 1e200 * ((7 * i + 3 * j) as f64).sin());
+        let b12 = Mat::from_fn(n, 2, |i, j| ((i + 5 * j) as f64).cos());
+        for (a, b, q, r) in [
+            (mat![[1e200]], mat![[1.0]], mat![[1.0]], mat![[1.0]]),
+            (big, b12, Mat::identity(n, n), Mat::identity(2, 2)),
+        ] {
+            let e = dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &p);
+            assert!(
+                matches!(e, Err(LinalgError::NoConvergence { residual, .. }) if !residual.is_finite()),
+                "{e:?}"
+            );
+        }
+        let sol = solve(mat![[1e10]], mat![[1.0]], mat![[1.0]], mat![[1.0]]).unwrap();
+        // x^2 - (a^2 - 1) x - 1 = 0 (b = q = r = 1): x = a^2 to 1e-20 relative.
+        assert_eq!(sol.x[(0, 0)], 1e20);
     }
 
     /// The doubling's first `W = I + G H` is singular when `q = -r / b^2` in a scalar

@@ -227,7 +227,9 @@ pub struct DareCondition {
 ///   feedback moves inside (not reachable through `b`, or on the unit circle and unseen by
 ///   `q`), named by its eigenvalue; or, when neither test blames a mode, the computed
 ///   closed loop's eigenvalue of modulus at least `1 - stability_margin`
-///   ([`Obstruction::ClosedLoop`](crate::Obstruction::ClosedLoop));
+///   ([`Obstruction::ClosedLoop`](crate::Obstruction::ClosedLoop)), or
+///   [`Obstruction::Rounding`](crate::Obstruction::Rounding) when that eigenvalue is
+///   within the rounding of forming $A - BK$ (data too badly scaled to verify a gain);
 /// - [`LinalgError::NoConvergence`]: the relative residual stayed above
 ///   [`DareParams::residual_tolerance`] (whatever the closed loop when the doubling ran
 ///   out of [`DareParams::max_iterations`]: an unfinished iterate's unstable closed loop
@@ -912,6 +914,9 @@ struct Work {
     k: Vec<f64>,    // m x n
     tm: Vec<f64>,   // n x m: A'XB + S
     res: Vec<f64>,  // n x n residual
+    /// The rounding floor of the last compensated residual ([`compensated_floor`]; zero
+    /// after a plain one).
+    floor: f64,
     smith: SmithWork,
     eig_work: eig::EigWork,
     /// The doubling's result, then the refinement's iterate.
@@ -957,6 +962,7 @@ impl Work {
             k: vec![0.0; m * n],
             tm: vec![0.0; n * m],
             res: vec![0.0; nn],
+            floor: 0.0,
             smith: SmithWork::default(),
             eig_work: eig::EigWork::default(),
             x: Vec::with_capacity(nn),
@@ -1083,6 +1089,15 @@ fn doubling(
             }
             let ratio = w.lu.refactor(&w.w, n);
             if !(ratio > f64::EPSILON) {
+                // An overflowed G H (entries of A near 1e80 and up: G and H grow like A^2
+                // in the first step) is not a singular matrix: the iteration failed.
+                if !dense::all_finite(&w.w) {
+                    return Err(LinalgError::NoConvergence {
+                        method: "dare (structure-preserving doubling)",
+                        iterations,
+                        residual: f64::INFINITY,
+                    });
+                }
                 return Err(LinalgError::Singular {
                     name: "i + g h (doubling)",
                     pivot_ratio: ratio,
@@ -1364,6 +1379,7 @@ pub(crate) fn next_change_bound(a: &[f64], n: usize) -> f64 {
 /// With `compensated`, the residual is evaluated in compensated arithmetic.
 fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f64, LinalgError> {
     let (n, m) = (p.n, p.m);
+    w.floor = 0.0;
     if !dense::all_finite(x) {
         return Ok(f64::INFINITY);
     }
@@ -1413,11 +1429,35 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
     }
     dense::symmetrize_in_place(&mut w.res, n);
     let scale = dense::norm_fro_fast(&p.q) + axa + dense::norm_fro_fast(x) + tk;
+    if compensated {
+        w.floor = compensated_floor(n, m, scale, tk);
+    }
     Ok(if scale > 0.0 {
         dense::norm_fro_fast(&w.res) / scale
     } else {
         0.0
     })
+}
+
+/// The rounding floor of a relative residual evaluated by [`compensated_residual`] (the
+/// fixed-size path's too) at order `n` with `m` inputs, whose scale ([`evaluate`]'s
+/// denominator) is `scale` and whose $\|T K\|_F$ is `tk`: about
+/// $(2n + m + 4)\,\varepsilon^2$ times the norms of its terms
+/// ($Q$, $A^T X A$, $X$, $T K$, $K^T T^T$ and $K^T W K$, the last two of the size of $T K$
+/// near the solution), relative to `scale`.
+///
+/// A computed residual at or below it is rounding noise, and so would be the Newton step
+/// taken from it: the refinement stops there. Where $\|A^T X A\| \gg \|X\|$ the noise
+/// is far above the rounding of $X$ itself, and the steps the refinement took from noise
+/// moved an accurate $X$ (scalar $a = 10^{13}$, $b = q = r = 1$: $X = a^2$ to the last
+/// bit from the doubling, then $7 \cdot 10^{-7}$ relative after two steps; at
+/// $a = 10^{15}$, one percent).
+pub(crate) fn compensated_floor(n: usize, m: usize, scale: f64, tk: f64) -> f64 {
+    if !(scale > 0.0) {
+        return 0.0;
+    }
+    let gamma2 = (2 * n + m + 4) as f64 * f64::EPSILON * f64::EPSILON;
+    gamma2 * (scale + 2.0 * tk) / scale
 }
 
 /// Orders up to which [`dare_condition`] evaluates the residual in compensated
@@ -1613,6 +1653,15 @@ fn finish(
                     reason: Obstruction::ClosedLoop,
                     ..
                 } if !residual.is_finite() => no_convergence,
+                LinalgError::NoStabilizingSolution {
+                    eigenvalue,
+                    reason: Obstruction::ClosedLoop,
+                } if eigenvalue.norm() <= closed_loop_resolution(p, &w.k) => {
+                    LinalgError::NoStabilizingSolution {
+                        eigenvalue,
+                        reason: Obstruction::Rounding,
+                    }
+                }
                 blamed => blamed,
             });
         }
@@ -1641,6 +1690,16 @@ fn finish(
         scaling: d.scaling,
     };
     Ok(())
+}
+
+/// How far rounding can move the eigenvalues of the closed loop $A - BK$ formed in
+/// floating point from those of the exact one (normal case): the rounding of forming it,
+/// $(m + 1)\,\varepsilon\,(|A| + |B||K|)$, and that of the gain itself,
+/// $\varepsilon \|B\| \|K\|$, in Frobenius norms.
+fn closed_loop_resolution(p: &Problem, k: &[f64]) -> f64 {
+    (p.m + 2) as f64
+        * f64::EPSILON
+        * (dense::norm_fro(&p.a) + dense::norm_fro(&p.b) * dense::norm_fro(k))
 }
 
 /// `dst` holds the `rows x cols` column-major `src`, its storage reused when it has that
@@ -1676,7 +1735,7 @@ fn refine(
     } else {
         params.refine_uncompensated_above
     };
-    if residual > refine_above && params.max_refinement_steps > 0 {
+    if residual > refine_above.max(w.floor) && params.max_refinement_steps > 0 {
         // Newton-Hewer steps in defect-correction form, Delta = Ac' Delta Ac + R(X), each
         // kept only if it lowers the residual. Stability is checked once, at the end: a
         // step from a non-stabilizing X diverges to non-finite values and is rejected.
@@ -1723,7 +1782,7 @@ fn refine(
             best_res.copy_from_slice(&w.res);
             residual = r_new;
             refinement_steps += 1;
-            if residual <= refine_above {
+            if residual <= refine_above.max(w.floor) {
                 break;
             }
         }
@@ -2208,6 +2267,114 @@ mod tests {
         );
     }
 
+    /// The Newton refinement stops at the rounding floor of its compensated residual
+    /// (`compensated_floor`). Where A'XA dwarfs X (a diagonal A of entries near a, B = Q =
+    /// R = I: x_i = (a_i^2 + sqrt(a_i^4 + 4)) / 2, about a_i^2), that floor is far above
+    /// X's own rounding, and the steps taken from noise moved the doubling's accurate X:
+    /// at a = 1e10 by 7.5e-12 (order 4), at 1e13 by 7.4e-7 (scalar), at 1e15 by 9.9e-3
+    /// (scalar and order 4). Both paths, and the general one with the compensated
+    /// residual at order 12, must now be within 2 ulps of the closed form.
+    #[test]
+    fn refinement_does_not_move_x_by_the_noise_of_its_residual() {
+        let closed_form = |a: f64| {
+            let c = a * a;
+            (c + (c * c + 4.0).sqrt()) / 2.0
+        };
+        let params = DareParams {
+            compensated_up_to: 12,
+            ..DareParams::default()
+        };
+        for n in [1, 4, 12] {
+            for general in [false, true] {
+                if n > crate::small::MAX_ORDER && !general {
+                    continue;
+                }
+                for e in [8, 10, 12, 13, 14, 15] {
+                    let scale = 10f64.powi(e);
+                    let a = Mat::from_fn(n, n, |i, j| {
+                        if i == j {
+                            scale * (1.0 + i as f64 / 10.0)
+                        } else {
+                            0.0
+                        }
+                    });
+                    let id = Mat::<f64>::identity(n, n);
+                    crate::small::dare::tests::GENERAL_ONLY.with(|g| g.set(general));
+                    let sol = dare(
+                        a.as_ref(),
+                        id.as_ref(),
+                        id.as_ref(),
+                        id.as_ref(),
+                        None,
+                        &params,
+                    );
+                    crate::small::dare::tests::GENERAL_ONLY.with(|g| g.set(false));
+                    let sol = sol.unwrap_or_else(|e| panic!("n {n}, a 1e{e}: {e}"));
+                    for i in 0..n {
+                        for j in 0..n {
+                            let want = if i == j { closed_form(a[(i, i)]) } else { 0.0 };
+                            let err = (sol.x[(i, j)] - want).abs();
+                            assert!(
+                                err <= 2.0 * f64::EPSILON * closed_form(a[(i, i)]),
+                                "n {n}, general {general}, a 1e{e}, x[{i},{j}] = {:e}, want {want:e}",
+                                sol.x[(i, j)]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A closed loop whose computed eigenvalue is rounding noise of forming A - BK is
+    /// `Rounding`, not a mode stuck in the closed loop. Scalar a = 1e20, b = q = r = 1:
+    /// x = 1e40, the exact closed loop a / (1 + x) = 1e-20, but a - bk has the rounding of
+    /// a (an ulp of 1e20 is 16384); it was `ClosedLoop` at eigenvalue 16384, which read
+    /// as if no stabilizing solution existed. The same for a diagonal order-12 A of
+    /// entries from 1e16 up (the general path). At a = 1e15 the rounding of a - bk (0.125)
+    /// is below 1, and the solve succeeds.
+    #[test]
+    fn a_closed_loop_lost_in_rounding_is_reported_as_such() {
+        let p = DareParams::default();
+        let diag = |n: usize, scale: f64| {
+            Mat::from_fn(n, n, |i, j| {
+                if i == j {
+                    scale * (1.0 + i as f64 / 10.0)
+                } else {
+                    0.0
+                }
+            })
+        };
+        for (n, scale) in [(1, 1e20), (1, 1e24), (12, 1e16), (12, 1e20)] {
+            let (a, id) = (diag(n, scale), Mat::<f64>::identity(n, n));
+            let e = dare(a.as_ref(), id.as_ref(), id.as_ref(), id.as_ref(), None, &p);
+            match e {
+                Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
+                    assert_eq!(reason, Obstruction::Rounding, "n {n}, a {scale:e}: {err}");
+                    // Below the resolution (m + 2) eps (||A|| + ||B|| ||K||), K about A.
+                    let fro = dense::norm_fro(
+                        &a.col_iter()
+                            .flat_map(|c| c.iter().copied())
+                            .collect::<Vec<_>>(),
+                    );
+                    let resolution =
+                        (n + 2) as f64 * f64::EPSILON * (fro + (n as f64).sqrt() * fro);
+                    assert!(
+                        eigenvalue.norm() >= 1.0 && eigenvalue.norm() <= 1.01 * resolution,
+                        "{err}"
+                    );
+                    assert!(err.to_string().contains("too badly scaled"), "{err}");
+                }
+                other => panic!("n {n}, a {scale:e}: {other:?}"),
+            }
+        }
+        for n in [1, 12] {
+            let (a, id) = (diag(n, 1e15), Mat::<f64>::identity(n, n));
+            let sol = dare(a.as_ref(), id.as_ref(), id.as_ref(), id.as_ref(), None, &p).unwrap();
+            assert!(sol.closed_loop_eigenvalues[0].norm() < 1.0);
+        }
+    }
+
     /// Data whose solution is beyond f64 (a = 1e200: x near a^2) are a failure of the
     /// solver, not a missing solution. `diagnose` blamed them: its reachability test added
     /// the norms of A and B into one tolerance, so b = 1 could not reach a mode of 1e200
@@ -2256,6 +2423,15 @@ mod tests {
                     name: "i + g h (doubling)",
                     pivot_ratio: 0.0
                 }
+            );
+        }
+        // An I + G H that overflowed is a failed iteration, not a singular matrix (it was
+        // Singular with pivot ratio 0 for a = 1e80 to 1e154, b = q = r = 1).
+        for a in [1e80, 1e120, 1e154] {
+            let e = solve(mat![[a]], mat![[1.0]], mat![[1.0]], mat![[1.0]]);
+            assert!(
+                matches!(e, Err(LinalgError::NoConvergence { residual, .. }) if residual == f64::INFINITY),
+                "a = {a:e}: {e:?}"
             );
         }
     }

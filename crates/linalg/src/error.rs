@@ -91,7 +91,8 @@ pub enum LinalgError {
         /// The range it must lie in, in words.
         expected: &'static str,
     },
-    /// The Riccati equation has no stabilizing solution.
+    /// The Riccati equation has no stabilizing solution, or (with
+    /// [`Obstruction::Rounding`]) none whose gain can be verified stabilizing in `f64`.
     #[error(
         "no stabilizing solution: the mode at eigenvalue {re} {sign} {im_abs}i (modulus {modulus}) {reason}",
         re = eigenvalue.re, sign = if eigenvalue.im < 0.0 { '-' } else { '+' },
@@ -100,7 +101,8 @@ pub enum LinalgError {
     NoStabilizingSolution {
         /// The eigenvalue (of `a`, or of the closed loop when no mode of `a` is to blame)
         /// on or outside the unit circle that cannot be moved inside it (for
-        /// [`Obstruction::ClosedLoop`]: of modulus at least `1 - stability_margin`).
+        /// [`Obstruction::ClosedLoop`] and [`Obstruction::Rounding`]: of modulus at least
+        /// `1 - stability_margin`).
         eigenvalue: c64,
         /// Why the mode cannot be moved inside the unit circle (displayed as words).
         reason: Obstruction,
@@ -145,6 +147,14 @@ pub enum Obstruction {
     /// resolve in floating point; with a wide margin, a closed loop that is stable but
     /// slower than the margin asks).
     ClosedLoop,
+    /// As [`ClosedLoop`](Self::ClosedLoop), but the eigenvalue is within the rounding
+    /// error of forming the closed loop $A - BK$ in floating point, about
+    /// $(m + 2)\,\varepsilon\,(\|A\|_F + \|B\|_F \|K\|_F)$, so that no closed loop of
+    /// modulus below one can be told apart from it: the data are too badly scaled for a
+    /// gain to be verified stabilizing in `f64` (scalar $a = 10^{20}$, $b = q = r = 1$:
+    /// the closed loop is $10^{-20}$, the rounding of $a - bk$ about $10^5$). Scaling the
+    /// state (a smaller $\|A\|$, with $B$, $Q$ and $S$ to match) is the remedy.
+    Rounding,
 }
 
 impl std::fmt::Display for Obstruction {
@@ -154,6 +164,11 @@ impl std::fmt::Display for Obstruction {
             Self::UnobservedOnUnitCircle => "lies on the unit circle and is not seen by the cost q",
             Self::ClosedLoop => {
                 "stays in the computed closed loop at modulus 1 - stability_margin or above"
+            }
+            Self::Rounding => {
+                "stays in the computed closed loop, within the rounding error of forming \
+                 a - b k: the data are too badly scaled to verify a stabilizing gain in f64 \
+                 (scale the state)"
             }
         })
     }

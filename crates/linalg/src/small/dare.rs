@@ -706,6 +706,8 @@ fn symmetric_within_tolerance<const N: usize>(a: &Sq<N>, n: usize) -> bool {
 /// What [`evaluate`] leaves: the gain `k` (`m x n`) and the residual matrix.
 struct Evaluated<const N: usize> {
     residual: f64,
+    /// The rounding floor of `residual` (`crate::dare::compensated_floor`).
+    floor: f64,
     k: Sq<N>,
     res: Sq<N>,
 }
@@ -723,6 +725,7 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     if !finite {
         return Some(Evaluated {
             residual: f64::INFINITY,
+            floor: 0.0,
             k: zeros(),
             res: zeros(),
         });
@@ -764,7 +767,13 @@ fn evaluate<const N: usize>(d: &Data<N>, x: &Sq<N>) -> Option<Evaluated<N>> {
     } else {
         0.0
     };
-    Some(Evaluated { residual, k, res })
+    let floor = crate::dare::compensated_floor(N, m, scale, tk);
+    Some(Evaluated {
+        residual,
+        floor,
+        k,
+        res,
+    })
 }
 
 /// [`compensated_residual`] with the error of each product from one fused multiply-add
@@ -1137,7 +1146,7 @@ fn solve<const N: usize, const V: bool>(
     let mut residual_evaluations = 1;
     let mut smith_steps = 0;
     let mut refinement_steps = 0;
-    if residual > params.refine_above && params.max_refinement_steps > 0 {
+    if residual > params.refine_above.max(best.floor) && params.max_refinement_steps > 0 {
         for _ in 0..params.max_refinement_steps {
             let ac = closed_loop(&d, &best.k);
             let mut delta = best.res;
@@ -1169,7 +1178,7 @@ fn solve<const N: usize, const V: bool>(
             let stop_allowed = !tests::NO_NEWTON_STOP.with(std::cell::Cell::get);
             #[cfg(not(test))]
             let stop_allowed = true;
-            if residual <= params.refine_above
+            if residual <= params.refine_above.max(best.floor)
                 || (stop_allowed && newton_converged(step_norm, res_norm, g_bound, norm1(&x)))
             {
                 break;

@@ -221,8 +221,8 @@ pub struct DareCondition {
 /// - [`LinalgError::NonFinite`]: a NaN or infinite entry;
 /// - [`LinalgError::NotSymmetric`]: `q` or `r`;
 /// - [`LinalgError::NotPositiveDefinite`]: `r` (the doubling needs $R^{-1}$), or
-///   `r + b'xb` at the computed `X` (the problem then has no solution with a minimizing
-///   gain);
+///   `r + b'xb` at the computed `X` when `r` or $\hat Q$ is indefinite (the problem then
+///   has no solution with a minimizing gain);
 /// - [`LinalgError::NoStabilizingSolution`]: a mode on or outside the unit circle that no
 ///   feedback moves inside (not reachable through `b`, or on the unit circle and unseen by
 ///   `q`), named by its eigenvalue; or, when neither test blames a mode, the computed
@@ -233,7 +233,10 @@ pub struct DareCondition {
 /// - [`LinalgError::NoConvergence`]: the relative residual stayed above
 ///   [`DareParams::residual_tolerance`] (whatever the closed loop when the doubling ran
 ///   out of [`DareParams::max_iterations`]: an unfinished iterate's unstable closed loop
-///   does not blame a mode);
+///   does not blame a mode); or, with `r` positive definite and $\hat Q$ semidefinite
+///   (where a stabilizing solution is semidefinite), the doubling's `X` has
+///   `r + b'xb` indefinite, or, with no mode to blame, a closed loop of modulus above
+///   $1 + 10^{-6}$: rounding defeated the solver (its method names which);
 /// - [`LinalgError::Singular`]: `i + g h` singular in the doubling (possible only for
 ///   indefinite `q`).
 ///
@@ -1088,7 +1091,12 @@ fn doubling(
                 w.w[i + i * n] += 1.0;
             }
             let ratio = w.lu.refactor(&w.w, n);
-            if !(ratio > f64::EPSILON) {
+            // Only an exactly singular W stops the iteration: with G and H semidefinite
+            // (Q_hat semidefinite) its eigenvalues are 1 or above, however small the
+            // pivot ratio, and the final checks judge the result (a threshold at eps
+            // refused problems SciPy solves to 1e-16; see
+            // `an_ill_conditioned_doubling_step_is_taken_not_refused`).
+            if !(ratio > 0.0) {
                 // An overflowed G H (entries of A near 1e80 and up: G and H grow like A^2
                 // in the first step) is not a singular matrix: the iteration failed.
                 if !dense::all_finite(&w.w) {
@@ -1623,7 +1631,23 @@ fn finish(
     // Back into the storage: `w.x` is now the accepted iterate (the refinement swaps the
     // two when it accepts a step).
     (w.x, w.candidate) = (x, candidate);
-    let (residual, refinement_steps, smith_steps, residual_evaluations) = refined?;
+    let (residual, refinement_steps, smith_steps, residual_evaluations) = match refined {
+        // With R positive definite and Q_hat semidefinite a stabilizing X is semidefinite,
+        // so R + B'XB is positive definite there: an indefinite one at the doubling's X
+        // is the solver's failure. (`diagnose` is not asked: its PBH tolerance calls a
+        // mode reached through an input 1e8 times weaker than another unreachable, which
+        // on a sweep of such problems that SciPy solves would have been a false claim.)
+        Err(LinalgError::NotPositiveDefinite {
+            name: "r + b'xb", ..
+        }) if semidefinite_cost(p, t) => {
+            return Err(LinalgError::NoConvergence {
+                method: "dare (structure-preserving doubling: r + b'xb indefinite at its x)",
+                iterations: d.iterations,
+                residual: f64::NAN,
+            });
+        }
+        other => other?,
+    };
     let mut eigs = std::mem::take(&mut out.closed_loop_eigenvalues);
     eigs.clear();
     eigs.reserve(n);
@@ -1653,6 +1677,24 @@ fn finish(
                     reason: Obstruction::ClosedLoop,
                     ..
                 } if !residual.is_finite() => no_convergence,
+                // No mode to blame, the cost semidefinite: a stabilizing solution exists
+                // (to the PBH tests' tolerance), and a closed loop well outside the unit
+                // circle is a failure of the solver (rounding in the doubling, e.g. a
+                // G H that cancels from far larger entries), not at the edge of
+                // stabilizability.
+                LinalgError::NoStabilizingSolution {
+                    eigenvalue,
+                    reason: Obstruction::ClosedLoop,
+                } if eigenvalue.norm() > 1.0 + 1e-6
+                    && eigenvalue.norm() > closed_loop_resolution(p, &w.k)
+                    && semidefinite_cost(p, t) =>
+                {
+                    LinalgError::NoConvergence {
+                        method: "dare (structure-preserving doubling: its x does not stabilize)",
+                        iterations: d.iterations,
+                        residual,
+                    }
+                }
                 LinalgError::NoStabilizingSolution {
                     eigenvalue,
                     reason: Obstruction::ClosedLoop,
@@ -1690,6 +1732,20 @@ fn finish(
         scaling: d.scaling,
     };
     Ok(())
+}
+
+/// Whether the data make every stabilizing solution positive semidefinite, with
+/// $R + B^T X B$ positive definite: $R$ positive definite and
+/// $\hat Q = Q - S R^{-1} S^T$ positive semidefinite ($Q$ itself without $S$; with $S$,
+/// the transformed one when no shift altered it).
+fn semidefinite_cost(p: &Problem, t: &Transformed) -> bool {
+    let (n, m) = (p.n, p.m);
+    let psd = |v: &[f64]| crate::is_positive_semidefinite(MatRef::from_column_major_slice(v, n, n));
+    crate::is_positive_definite(MatRef::from_column_major_slice(&p.r, m, m))
+        && match &p.s {
+            None => psd(&p.q),
+            Some(_) => t.shift == 0.0 && psd(&t.q),
+        }
 }
 
 /// How far rounding can move the eigenvalues of the closed loop $A - BK$ formed in
@@ -2372,6 +2428,165 @@ mod tests {
             let (a, id) = (diag(n, 1e15), Mat::<f64>::identity(n, n));
             let sol = dare(a.as_ref(), id.as_ref(), id.as_ref(), id.as_ref(), None, &p).unwrap();
             assert!(sol.closed_loop_eigenvalues[0].norm() < 1.0);
+        }
+    }
+
+    /// With Q_hat and G positive semidefinite, every doubling iterate keeps G_k, H_k
+    /// semidefinite, so W = I + G_k H_k has its eigenvalues at 1 or above: it is never
+    /// singular, however small the LU's pivot ratio. The doubling refused such a W below a
+    /// pivot ratio of eps (`Singular`, ratios 3e-17 to 2e-16) on these 2 x 2 problems,
+    /// two decoupled modes (a_i, b_i, q_i, r_i) mixed by a reflection U = [c s; s -c]
+    /// (A = U diag(a) U', B = U diag(b), Q = U diag(q) U', R = diag(r)), whose G H
+    /// cancels from entries near 1e24; SciPy 1.17.1 solves them to 2e-17 to 4e-16
+    /// relative. Now only an exactly singular (or overflowed) W stops it, the final
+    /// checks judge the result, and the error is at most 2e-16 against the closed form
+    /// X = U diag(x_i) U' (from a 900-problem sweep of this family, where 31 refusals
+    /// became solutions to 1e-12 and none of the 900 got worse).
+    #[test]
+    fn an_ill_conditioned_doubling_step_is_taken_not_refused() {
+        // The stabilizing root of b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0.
+        let closed_form = |a: f64, b: f64, q: f64, r: f64| {
+            let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
+            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+            if lin > 0.0 {
+                2.0 * q * r / (lin + disc)
+            } else {
+                (-lin + disc) / (2.0 * b * b)
+            }
+        };
+        type Modes = [f64; 2];
+        let cases: [(f64, f64, Modes, Modes, Modes, Modes); 4] = [
+            (
+                -0.9357206307193575,
+                -0.3527419754525509,
+                [1.01, 0.5],
+                [1.0, 1e-4],
+                [1e8, 1e-8],
+                [1e-8, 1e-8],
+            ),
+            (
+                -0.0886975402618233,
+                0.9960586058819543,
+                [-3.0, 0.5],
+                [1.0, 1.0],
+                [1e-8, 1e8],
+                [1e-8, 1e-8],
+            ),
+            (
+                -0.7853681494682117,
+                0.6190289733129434,
+                [0.99, 0.99],
+                [1e4, 1.0],
+                [1e8, 1e-8],
+                [1e-8, 1e-8],
+            ),
+            (
+                -0.8896326278970641,
+                0.4566768960446371,
+                [-3.0, 2.0],
+                [1e4, 1.0],
+                [1e8, 1.0],
+                [1e-8, 1e-8],
+            ),
+        ];
+        for (c, s, av, bv, qv, rv) in cases {
+            let u = mat![[c, s], [s, -c]];
+            let diag = |v: Modes| mat![[v[0], 0.0], [0.0, v[1]]];
+            let a = &u * diag(av) * u.transpose();
+            let b = &u * diag(bv);
+            let q = &u * diag(qv) * u.transpose();
+            let q = Mat::from_fn(2, 2, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+            let r = diag(rv);
+            let x = [0, 1].map(|i| closed_form(av[i], bv[i], qv[i], rv[i]));
+            let want = &u * diag(x) * u.transpose();
+            for general in [false, true] {
+                crate::small::dare::tests::GENERAL_ONLY.with(|g| g.set(general));
+                let sol = solve(a.clone(), b.clone(), q.clone(), r.clone());
+                crate::small::dare::tests::GENERAL_ONLY.with(|g| g.set(false));
+                let sol = sol.unwrap_or_else(|e| panic!("a {av:?}, b {bv:?}: {e}"));
+                let err = (&sol.x - &want).norm_l2() / want.norm_l2();
+                assert!(
+                    err <= 2e-16,
+                    "a {av:?}, b {bv:?}, general {general}: {err:e}"
+                );
+            }
+        }
+    }
+
+    /// Where rounding defeats the doubling on a problem that has a stabilizing solution
+    /// (R positive definite, Q semidefinite, every mode reached), the error says that the
+    /// solver failed, not that the problem lacks a solution. The same mixed 2 x 2 family
+    /// as `an_ill_conditioned_doubling_step_is_taken_not_refused` (every b_i nonzero, so
+    /// stabilizable, and every q_i positive); SciPy 1.17.1 solves the last three to 5e-16,
+    /// 3e-16 and 1e-15 and the first to 2e-10. They were `NotPositiveDefinite` for
+    /// r + b'xb ("no solution with a minimizing gain") and `NoStabilizingSolution` with a
+    /// closed-loop eigenvalue near 1000, -3 and 2; now `NoConvergence` naming the failure
+    /// (or, should the solver improve, a solution within 1e-12 of the closed form).
+    #[test]
+    fn rounding_failures_of_the_doubling_are_not_claims_about_the_problem() {
+        let closed_form = |a: f64, b: f64, q: f64, r: f64| {
+            let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
+            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+            if lin > 0.0 {
+                2.0 * q * r / (lin + disc)
+            } else {
+                (-lin + disc) / (2.0 * b * b)
+            }
+        };
+        type Modes = [f64; 2];
+        let cases: [(f64, f64, Modes, Modes, Modes, &str); 4] = [
+            (
+                -0.7254457522410203,
+                -0.6882793477618374,
+                [0.99, 0.5],
+                [1e4, 1e-4],
+                [1e-8, 1e8],
+                "r + b'xb indefinite",
+            ),
+            (
+                -0.6189374760177493,
+                -0.7854402592054842,
+                [1000.0, 2.0],
+                [1.0, 1.0],
+                [1e8, 1e-8],
+                "does not stabilize",
+            ),
+            (
+                -0.2951839070216338,
+                -0.9554404539454269,
+                [1e-8, -3.0],
+                [1e4, 1.0],
+                [1e8, 1e-8],
+                "does not stabilize",
+            ),
+            (
+                0.5523623015260111,
+                -0.8336041553716537,
+                [1000.0, 2.0],
+                [1.0, 1.0],
+                [1e8, 1e-8],
+                "does not stabilize",
+            ),
+        ];
+        for (c, s, av, bv, qv, why) in cases {
+            let u = mat![[c, s], [s, -c]];
+            let diag = |v: Modes| mat![[v[0], 0.0], [0.0, v[1]]];
+            let a = &u * diag(av) * u.transpose();
+            let b = &u * diag(bv);
+            let q = &u * diag(qv) * u.transpose();
+            let q = Mat::from_fn(2, 2, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+            let x = [0, 1].map(|i| closed_form(av[i], bv[i], qv[i], 1.0));
+            let want = &u * diag(x) * u.transpose();
+            match solve(a, b, q, Mat::identity(2, 2)) {
+                Ok(sol) => {
+                    let err = (&sol.x - &want).norm_l2() / want.norm_l2();
+                    assert!(err <= 1e-12, "a {av:?}: solved, but to {err:e}");
+                }
+                Err(LinalgError::NoConvergence { method, .. }) => {
+                    assert!(method.contains(why), "a {av:?}: {method}");
+                }
+                Err(other) => panic!("a {av:?}: {other}"),
+            }
         }
     }
 

@@ -116,7 +116,8 @@ pub enum LinalgError {
         method: &'static str,
         /// Iterations done.
         iterations: usize,
-        /// Relative residual (or relative change) reached.
+        /// Relative residual (or relative change) reached; NaN where none could be
+        /// evaluated (a DARE iterate at which `r + b'xb` is indefinite).
         residual: f64,
     },
     /// A matrix the algorithm must invert is numerically singular.

@@ -511,7 +511,8 @@ fn doubling<const N: usize, const V: bool>(
             col[i] += 1.0;
         }
         let (piv, ratio) = lu_factor(&mut w);
-        if !(ratio > f64::EPSILON) {
+        // As in `crate::dare::doubling`: only an exactly singular W stops it.
+        if !(ratio > 0.0) {
             return None;
         }
         // [Y1 | Y2] = W^{-1} [A | G], kept by rows (`y1[i]` is row i of Y1): A's rows

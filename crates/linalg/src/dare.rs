@@ -562,6 +562,26 @@ pub fn dare_condition(
             eigenvalue: top,
         });
     }
+    // A - BK loses the closed loop when B K dwarfs it (scalar a = 1e13, b = q = r = 1:
+    // the closed loop is 1e-13, a - b k is 0 or an ulp of 1e13, and the condition came
+    // out 1e-26 where the first-order sensitivity is 2). (I + G Y)^{-1} A_hat, the same
+    // matrix in exact arithmetic (the S-free form; Y = X - alpha I when shifted), keeps
+    // it; it is used when A - BK is within ten times its own rounding.
+    if dense::norm_fro(&ac) <= 10.0 * closed_loop_resolution(&p, &k) {
+        let mut wm = vec![0.0; nn];
+        let mut y = x.clone();
+        for i in 0..n {
+            y[i + i * n] -= t.shift;
+        }
+        dense::gemm(&mut wm, false, 1.0, &t.g, Op::N, &y, Op::N, n, n, n);
+        for i in 0..n {
+            wm[i + i * n] += 1.0;
+        }
+        let (lu, ratio) = Lu::factor(&wm, n);
+        if ratio > f64::EPSILON {
+            lu.solve_into(&t.a, &mut ac, n);
+        }
+    }
     let inv_norm = inverse_stein_norm1(&ac, n);
     let sep = 1.0 / inv_norm;
     // Perturbation expansion of Sun (1998) in the S-free form (A_hat, G, Q_hat). With the
@@ -2431,6 +2451,35 @@ mod tests {
         }
     }
 
+    type Modes = [f64; 2];
+
+    /// Two decoupled scalar problems (a_i, b_i, q_i, r_i) mixed by the reflection
+    /// U = [c s; s -c]: A = U diag(a) U', B = U diag(b), Q = U diag(q) U' (symmetrized),
+    /// R = diag(r), and the closed-form solution X = U diag(x_i) U', x_i the stabilizing
+    /// root of b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0.
+    fn mixed_modes(c: f64, s: f64, a: Modes, b: Modes, q: Modes, r: Modes) -> [Mat<f64>; 5] {
+        let root = |a: f64, b: f64, q: f64, r: f64| {
+            let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
+            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+            if lin > 0.0 {
+                2.0 * q * r / (lin + disc)
+            } else {
+                (-lin + disc) / (2.0 * b * b)
+            }
+        };
+        let u = mat![[c, s], [s, -c]];
+        let diag = |v: Modes| mat![[v[0], 0.0], [0.0, v[1]]];
+        let qm = &u * diag(q) * u.transpose();
+        let x = [0, 1].map(|i| root(a[i], b[i], q[i], r[i]));
+        [
+            &u * diag(a) * u.transpose(),
+            &u * diag(b),
+            Mat::from_fn(2, 2, |i, j| 0.5 * (qm[(i, j)] + qm[(j, i)])),
+            diag(r),
+            &u * diag(x) * u.transpose(),
+        ]
+    }
+
     /// With Q_hat and G positive semidefinite, every doubling iterate keeps G_k, H_k
     /// semidefinite, so W = I + G_k H_k has its eigenvalues at 1 or above: it is never
     /// singular, however small the LU's pivot ratio. The doubling refused such a W below a
@@ -2444,17 +2493,6 @@ mod tests {
     /// became solutions to 1e-12 and none of the 900 got worse).
     #[test]
     fn an_ill_conditioned_doubling_step_is_taken_not_refused() {
-        // The stabilizing root of b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0.
-        let closed_form = |a: f64, b: f64, q: f64, r: f64| {
-            let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
-            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
-            if lin > 0.0 {
-                2.0 * q * r / (lin + disc)
-            } else {
-                (-lin + disc) / (2.0 * b * b)
-            }
-        };
-        type Modes = [f64; 2];
         let cases: [(f64, f64, Modes, Modes, Modes, Modes); 4] = [
             (
                 -0.9357206307193575,
@@ -2490,15 +2528,7 @@ mod tests {
             ),
         ];
         for (c, s, av, bv, qv, rv) in cases {
-            let u = mat![[c, s], [s, -c]];
-            let diag = |v: Modes| mat![[v[0], 0.0], [0.0, v[1]]];
-            let a = &u * diag(av) * u.transpose();
-            let b = &u * diag(bv);
-            let q = &u * diag(qv) * u.transpose();
-            let q = Mat::from_fn(2, 2, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
-            let r = diag(rv);
-            let x = [0, 1].map(|i| closed_form(av[i], bv[i], qv[i], rv[i]));
-            let want = &u * diag(x) * u.transpose();
+            let [a, b, q, r, want] = mixed_modes(c, s, av, bv, qv, rv);
             for general in [false, true] {
                 crate::small::dare::tests::GENERAL_ONLY.with(|g| g.set(general));
                 let sol = solve(a.clone(), b.clone(), q.clone(), r.clone());
@@ -2524,16 +2554,6 @@ mod tests {
     /// (or, should the solver improve, a solution within 1e-12 of the closed form).
     #[test]
     fn rounding_failures_of_the_doubling_are_not_claims_about_the_problem() {
-        let closed_form = |a: f64, b: f64, q: f64, r: f64| {
-            let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
-            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
-            if lin > 0.0 {
-                2.0 * q * r / (lin + disc)
-            } else {
-                (-lin + disc) / (2.0 * b * b)
-            }
-        };
-        type Modes = [f64; 2];
         let cases: [(f64, f64, Modes, Modes, Modes, &str); 4] = [
             (
                 -0.7254457522410203,
@@ -2569,15 +2589,8 @@ mod tests {
             ),
         ];
         for (c, s, av, bv, qv, why) in cases {
-            let u = mat![[c, s], [s, -c]];
-            let diag = |v: Modes| mat![[v[0], 0.0], [0.0, v[1]]];
-            let a = &u * diag(av) * u.transpose();
-            let b = &u * diag(bv);
-            let q = &u * diag(qv) * u.transpose();
-            let q = Mat::from_fn(2, 2, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
-            let x = [0, 1].map(|i| closed_form(av[i], bv[i], qv[i], 1.0));
-            let want = &u * diag(x) * u.transpose();
-            match solve(a, b, q, Mat::identity(2, 2)) {
+            let [a, b, q, r, want] = mixed_modes(c, s, av, bv, qv, [1.0, 1.0]);
+            match solve(a, b, q, r) {
                 Ok(sol) => {
                     let err = (&sol.x - &want).norm_l2() / want.norm_l2();
                     assert!(err <= 1e-12, "a {av:?}: solved, but to {err:e}");
@@ -2587,6 +2600,39 @@ mod tests {
                 }
                 Err(other) => panic!("a {av:?}: {other}"),
             }
+        }
+    }
+
+    /// `dare_condition` on a closed loop that A - BK loses in rounding: scalar a, b = q =
+    /// r = 1, x = (a^2 + sqrt(a^4 + 4)) / 2, closed loop a_c = a / (1 + x) (about 1 / a),
+    /// sep = 1 - a_c^2 and the formula's condition
+    /// (q + 2 a x a_c + g (x a_c)^2) / (sep x), about 3. From a = 1e8 up, a - b k is 0 or
+    /// an ulp of a, and the condition came out 1 / x (1e-26 at a = 1e13). To 1e-9: at
+    /// a = 1e2, on the A - BK path, a_c carries 2e-10 of rounding (the condition 1.5e-11).
+    #[test]
+    fn condition_of_a_closed_loop_lost_in_a_minus_bk() {
+        for a in [1e2, 1e8, 1e10, 1e13, 1e15] {
+            let (am, one) = (mat![[a]], mat![[1.0]]);
+            let sol = solve(am.clone(), one.clone(), one.clone(), one.clone()).unwrap();
+            let c = dare_condition(
+                am.as_ref(),
+                one.as_ref(),
+                one.as_ref(),
+                one.as_ref(),
+                None,
+                &sol,
+            )
+            .unwrap();
+            let x = (a * a + (a.powi(4) + 4.0).sqrt()) / 2.0;
+            let ac = a / (1.0 + x);
+            let sep = 1.0 - ac * ac;
+            let want = (1.0 + 2.0 * a * x * ac + (x * ac).powi(2)) / (sep * x);
+            assert!(
+                (c.condition - want).abs() <= 1e-9 * want,
+                "a {a:e}: {} against {want}",
+                c.condition
+            );
+            assert!((c.sep - sep).abs() <= 1e-12, "a {a:e}: sep {}", c.sep);
         }
     }
 

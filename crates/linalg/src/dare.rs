@@ -238,7 +238,8 @@ pub struct DareCondition {
 ///   `r + b'xb` indefinite, or, with no mode to blame, a closed loop of modulus above
 ///   $1 + 10^{-6}$: rounding defeated the solver (its method names which);
 /// - [`LinalgError::Singular`]: `i + g h` singular in the doubling (possible only for
-///   indefinite `q`).
+///   indefinite `q` or `r`; with a semidefinite cost it is rounding, and reported as
+///   [`LinalgError::NoConvergence`]).
 ///
 /// # Accuracy
 /// The returned `X` is symmetric, every closed-loop eigenvalue has modulus below
@@ -1124,6 +1125,15 @@ fn doubling(
                         method: "dare (structure-preserving doubling)",
                         iterations,
                         residual: f64::INFINITY,
+                    });
+                }
+                // With a semidefinite cost (and R definite) W is nonsingular in exact
+                // arithmetic: an exactly singular one is rounding, the solver's failure.
+                if semidefinite_cost(p, t) {
+                    return Err(LinalgError::NoConvergence {
+                        method: "dare (structure-preserving doubling: i + g h singular in rounding)",
+                        iterations,
+                        residual: f64::NAN,
                     });
                 }
                 return Err(LinalgError::Singular {
@@ -2547,14 +2557,23 @@ mod tests {
     /// (R positive definite, Q semidefinite, every mode reached), the error says that the
     /// solver failed, not that the problem lacks a solution. The same mixed 2 x 2 family
     /// as `an_ill_conditioned_doubling_step_is_taken_not_refused` (every b_i nonzero, so
-    /// stabilizable, and every q_i positive); SciPy 1.17.1 solves the last three to 5e-16,
-    /// 3e-16 and 1e-15 and the first to 2e-10. They were `NotPositiveDefinite` for
+    /// stabilizable, and every q_i positive); SciPy 1.17.1 solves them to 5e-12, 2e-10,
+    /// 5e-16, 3e-16 and 1e-15. They were `Singular` for an I + G H with a zero pivot
+    /// (documented as possible only for an indefinite q), `NotPositiveDefinite` for
     /// r + b'xb ("no solution with a minimizing gain") and `NoStabilizingSolution` with a
     /// closed-loop eigenvalue near 1000, -3 and 2; now `NoConvergence` naming the failure
     /// (or, should the solver improve, a solution within 1e-12 of the closed form).
     #[test]
     fn rounding_failures_of_the_doubling_are_not_claims_about_the_problem() {
-        let cases: [(f64, f64, Modes, Modes, Modes, &str); 4] = [
+        let cases: [(f64, f64, Modes, Modes, Modes, &str); 5] = [
+            (
+                0.5157822256526985,
+                0.8567197299588406,
+                [1e-8, 1000.0],
+                [1e-4, 1e-4],
+                [1e8, 1.0],
+                "i + g h singular in rounding",
+            ),
             (
                 -0.7254457522410203,
                 -0.6882793477618374,

@@ -1,0 +1,129 @@
+//! `dare` on an adversarial family with a closed-form solution: n decoupled scalar
+//! problems (a_i, b_i, q_i, r_i) of many magnitudes, mixed by a random reflection U
+//! (A = U diag(a) U', B = U diag(b), Q = U diag(q) U', R = diag(r)), so that
+//! X = U diag(x_i) U' with x_i the stabilizing root of
+//! b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0.
+//!
+//! Every problem has a stabilizing solution (every b_i is nonzero, every q_i positive, R
+//! positive definite), but G H cancels from entries up to about 1e24, which defeats the
+//! doubling on many of them: on this family (900 problems, seed 23) SciPy 1.17.1 solved
+//! about a fifth to 1e-12, we about half (sweep of the session that added this test).
+//! What the solver must never do here is claim something false about the problem, or
+//! return an X whose error its condition report does not cover.
+
+use faer::Mat;
+use lqg_linalg::{DareParams, LinalgError, Obstruction, dare, dare_condition};
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// The stabilizing root of b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0, without
+/// cancellation (1 - a^2 as (1 - a)(1 + a); the smaller root's form when the linear
+/// coefficient is positive).
+fn root(a: f64, b: f64, q: f64, r: f64) -> f64 {
+    let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
+    let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+    if lin > 0.0 {
+        2.0 * q * r / (lin + disc)
+    } else {
+        (-lin + disc) / (2.0 * b * b)
+    }
+}
+
+/// Entrywise 1-norm of `x - y` relative to that of `x` (the measure of
+/// `DareCondition::forward_error_bound`).
+fn rel_err1(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..x.ncols() {
+        for i in 0..x.nrows() {
+            num += (x[(i, j)] - y[(i, j)]).abs();
+            den += x[(i, j)].abs();
+        }
+    }
+    num / den
+}
+
+#[test]
+fn mixed_modes_are_solved_or_refused_without_false_claims() {
+    const A: [f64; 7] = [1e-8, 0.5, 0.99, 1.01, 2.0, 1e3, -3.0];
+    const B: [f64; 3] = [1e-4, 1.0, 1e4];
+    const QR: [f64; 3] = [1e-8, 1.0, 1e8];
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    let params = DareParams::default();
+    let (mut solved, mut answered) = (0, 0);
+    let mut failures = Vec::new();
+    let trials = 900;
+    for trial in 0..trials {
+        let n = [2, 6, 12][trial % 3];
+        let mut pick = |v: &[f64]| v[rng.random_range(0..v.len())];
+        let modes: Vec<[f64; 4]> = (0..n)
+            .map(|_| [pick(&A), pick(&B), pick(&QR), pick(&QR)])
+            .collect();
+        let v: Vec<f64> = (0..n).map(|_| rng.sample(StandardNormal)).collect();
+        let vv: f64 = v.iter().map(|x| x * x).sum();
+        let u = Mat::from_fn(n, n, |i, j| {
+            f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+        });
+        let diag = |k: usize| Mat::from_fn(n, n, |i, j| if i == j { modes[i][k] } else { 0.0 });
+        let a = &u * diag(0) * u.transpose();
+        let b = &u * diag(1);
+        let q = &u * diag(2) * u.transpose();
+        let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+        let r = diag(3);
+        let x = Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                let [a, b, q, r] = modes[i];
+                root(a, b, q, r)
+            } else {
+                0.0
+            }
+        });
+        let want = &u * x * u.transpose();
+        match dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &params,
+        ) {
+            Ok(sol) => {
+                answered += 1;
+                if (&sol.x - &want).norm_l2() <= 1e-12 * want.norm_l2() {
+                    solved += 1;
+                }
+                let err = rel_err1(&sol.x, &want);
+                match dare_condition(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &sol) {
+                    // The bound is an estimate, reliable to a small factor (its docs).
+                    Ok(c) if err <= 2.0 * c.forward_error_bound => {}
+                    other => failures.push(format!(
+                        "trial {trial} (n {n}): error {err:e} not covered by {other:?}"
+                    )),
+                }
+            }
+            // The solver's own failure, said as such.
+            Err(LinalgError::NoConvergence { .. }) => {}
+            // Numerical judgments about the problem, at the PBH tolerance or the
+            // rounding of A - BK.
+            Err(LinalgError::NoStabilizingSolution {
+                reason: Obstruction::Unreachable | Obstruction::Rounding,
+                ..
+            }) => {}
+            Err(LinalgError::NoStabilizingSolution {
+                eigenvalue,
+                reason: Obstruction::ClosedLoop,
+            }) if eigenvalue.norm() <= 1.0 + 1e-6 => {}
+            // NotPositiveDefinite (R + B'XB is definite at a stabilizing X here),
+            // Singular (I + G H is nonsingular), a closed loop far outside the unit
+            // circle blamed on the problem, or an unobserved mode (every q_i > 0).
+            Err(e) => failures.push(format!("trial {trial} (n {n}): {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // A regression floor, not a target: the solver reached 1e-12 on 413 of the sweep's
+    // 900 problems (SciPy on 189); on this seed it must stay above two fifths.
+    assert!(
+        solved * 5 >= trials * 2,
+        "solved {solved} of {trials} to 1e-12 ({answered} answered)"
+    );
+}

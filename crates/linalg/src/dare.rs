@@ -237,9 +237,9 @@ pub struct DareCondition {
 ///   (where a stabilizing solution is semidefinite), the doubling's `X` has
 ///   `r + b'xb` indefinite, or, with no mode to blame, a closed loop of modulus above
 ///   $1 + 10^{-6}$: rounding defeated the solver (its method names which);
-/// - [`LinalgError::Singular`]: `i + g h` singular in the doubling (possible only for
-///   indefinite `q` or `r`; with a semidefinite cost it is rounding, and reported as
-///   [`LinalgError::NoConvergence`]).
+/// - [`LinalgError::Singular`]: `i + g h` singular in the doubling with an indefinite `q`
+///   or `r` (with a semidefinite cost and definite `r` it is the solver's failure, and
+///   reported as [`LinalgError::NoConvergence`]).
 ///
 /// # Accuracy
 /// The returned `X` is symmetric, every closed-loop eigenvalue has modulus below
@@ -565,15 +565,18 @@ pub fn dare_condition(
     }
     // A - BK loses the closed loop when B K dwarfs it (scalar a = 1e13, b = q = r = 1:
     // the closed loop is 1e-13, a - b k is 0 or an ulp of 1e13, and the condition came
-    // out 1e-26 where the first-order sensitivity is 2). (I + G Y)^{-1} A_hat, the same
+    // out 1e-26 where the formula gives about 3). (I + G Y)^{-1} A_hat, the same
     // matrix in exact arithmetic (the S-free form; Y = X - alpha I when shifted), keeps
     // it; it is used when A - BK is within ten times its own rounding.
+    //
+    // With the shift (singular R), the data are those of the shifted equation, whose
+    // solution is Y = X - alpha I with the same closed loop.
+    let mut y = x.clone();
+    for i in 0..n {
+        y[i + i * n] -= t.shift;
+    }
     if dense::norm_fro(&ac) <= 10.0 * closed_loop_resolution(&p, &k) {
         let mut wm = vec![0.0; nn];
-        let mut y = x.clone();
-        for i in 0..n {
-            y[i + i * n] -= t.shift;
-        }
         dense::gemm(&mut wm, false, 1.0, &t.g, Op::N, &y, Op::N, n, n, n);
         for i in 0..n {
             wm[i + i * n] += 1.0;
@@ -586,13 +589,7 @@ pub fn dare_condition(
     let inv_norm = inverse_stein_norm1(&ac, n);
     let sep = 1.0 / inv_norm;
     // Perturbation expansion of Sun (1998) in the S-free form (A_hat, G, Q_hat). With the
-    // shift (singular R), the data are those of the shifted equation, whose solution is
-    // Y = X - alpha I with the same closed loop: its Y A_c enters, for the sensitivity of
-    // X (= that of Y) relative to ||X||.
-    let mut y = x.clone();
-    for i in 0..n {
-        y[i + i * n] -= t.shift;
-    }
+    // shift, Y A_c enters, for the sensitivity of X (= that of Y) relative to ||X||.
     let mut xac = vec![0.0; nn];
     dense::gemm(&mut xac, false, 1.0, &y, Op::N, &ac, Op::N, n, n, n);
     let xac_n = dense::norm_fro(&xac);
@@ -1127,11 +1124,18 @@ fn doubling(
                         residual: f64::INFINITY,
                     });
                 }
-                // With a semidefinite cost (and R definite) W is nonsingular in exact
-                // arithmetic: an exactly singular one is rounding, the solver's failure.
+                // With a semidefinite cost (and R definite) the problem's stabilizing
+                // solution, if any, is semidefinite, and a singular W is the solver's
+                // failure: rounding when unshifted (W is then nonsingular in exact
+                // arithmetic), else the shift's Q + alpha (A'A - I), which can be
+                // indefinite.
                 if semidefinite_cost(p, t) {
                     return Err(LinalgError::NoConvergence {
-                        method: "dare (structure-preserving doubling: i + g h singular in rounding)",
+                        method: if t.shift == 0.0 {
+                            "dare (structure-preserving doubling: i + g h singular in rounding)"
+                        } else {
+                            "dare (structure-preserving doubling: i + g h singular, shifted r)"
+                        },
                         iterations,
                         residual: f64::NAN,
                     });
@@ -2438,11 +2442,7 @@ mod tests {
                 Err(ref err @ LinalgError::NoStabilizingSolution { eigenvalue, reason }) => {
                     assert_eq!(reason, Obstruction::Rounding, "n {n}, a {scale:e}: {err}");
                     // Below the resolution (m + 2) eps (||A|| + ||B|| ||K||), K about A.
-                    let fro = dense::norm_fro(
-                        &a.col_iter()
-                            .flat_map(|c| c.iter().copied())
-                            .collect::<Vec<_>>(),
-                    );
+                    let fro = a.norm_l2();
                     let resolution =
                         (n + 2) as f64 * f64::EPSILON * (fro + (n as f64).sqrt() * fro);
                     assert!(

@@ -10,7 +10,9 @@ use faer::{Mat, MatRef, c64};
 #[derive(Clone, Debug, PartialEq)]
 pub struct DareParams {
     /// Most doubling steps. Each squares the closed-loop decay, so 60 covers closed-loop
-    /// spectral radii up to $1 - 10^{-16}$; default 100.
+    /// spectral radii up to $1 - 10^{-16}$; default 100. A doubling cut short by it is
+    /// reported as [`LinalgError::NoConvergence`], without the generalized Schur fallback
+    /// (the bound is the caller's on the work).
     pub max_iterations: usize,
     /// Most Newton (defect-correction) steps after the doubling; default 4.
     pub max_refinement_steps: usize,
@@ -113,6 +115,12 @@ pub enum DareMethod {
     Doubling,
     /// Structure-preserving doubling, then Newton defect-correction steps.
     DoublingWithNewtonRefinement,
+    /// The ordered complex generalized Schur (QZ) form of the extended symplectic pencil,
+    /// as SciPy and SLICOT SB02OD solve: the fallback when the doubling fails in rounding
+    /// (see [`dare`]'s algorithm).
+    GeneralizedSchur,
+    /// The generalized Schur form, then Newton defect-correction steps.
+    GeneralizedSchurWithNewtonRefinement,
 }
 
 /// What [`dare`] did.
@@ -241,6 +249,10 @@ pub struct DareCondition {
 ///   or `r` (with a semidefinite cost and definite `r` it is the solver's failure, and
 ///   reported as [`LinalgError::NoConvergence`]).
 ///
+/// The last four come from the doubling, and are reported only when the generalized
+/// Schur fallback (see below) did not find a verified solution either: each describes
+/// what the doubling found, whose method string it names.
+///
 /// # Accuracy
 /// The returned `X` is symmetric, every closed-loop eigenvalue has modulus below
 /// `1 - stability_margin`, and the relative residual is below `residual_tolerance`
@@ -262,6 +274,17 @@ pub struct DareCondition {
 /// above order 64 it stops earlier, once that bound is below $10^{-6}$ (a true relative
 /// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
 /// takes the solution to rounding level.
+///
+/// When the doubling's result fails verification (or the doubling fails: a singular
+/// step, no convergence), the stabilizing deflating subspace of the extended symplectic
+/// pencil (Van Dooren 1981; SciPy's and SLICOT SB02OD's method) gives a second
+/// candidate, refined and verified the same way: the pencil balanced and Cayley
+/// transformed, faer's complex QZ, and our reordering by unitary swaps
+/// ([`DareMethod::GeneralizedSchur`]). A complex QZ of order $2n$ costs far more than
+/// the doubling, and runs only on problems the doubling fails: where $G H$ cancels from
+/// far larger entries (on the
+/// mixed-mode sweep of `tests/dare_mixed_modes.rs`, 98 of 900 problems were solved only
+/// this way, every problem SciPy solved to $10^{-12}$ among them).
 ///
 /// # Memory
 /// Orders up to 8 work on the stack and allocate only the three results. Above, the
@@ -432,11 +455,60 @@ fn general_into(
         p.load(a, b, q, r, s)?;
         p.transform_into(t)?;
         let w = Work::fit(work, p.n, p.m);
-        let outcome = doubling(p, t, params, w)?;
-        finish(p, t, outcome, params, w, out)
+        let doubled = doubling(p, t, params, w);
+        // A doubling cut short by `max_iterations` is the caller's bound on the work, not
+        // a failure to fall back from.
+        let bounded = matches!(&doubled, Ok(d) if d.exhausted);
+        match doubled.and_then(|d| finish(p, t, d, params, w, out)) {
+            // The doubling's failures in rounding (and the claims about the problem that
+            // its iterate led to): the generalized Schur method from the data, verified
+            // the same way, and the doubling's error if that fails too. A verified X
+            // proves a stabilizing solution exists, so no claim is overruled wrongly.
+            Err(
+                e @ (LinalgError::NoConvergence { .. }
+                | LinalgError::NoStabilizingSolution { .. }
+                | LinalgError::Singular { .. }
+                | LinalgError::NotPositiveDefinite { .. }),
+            ) if !bounded => schur_fallback(p, t, params, w, out).map_err(|_| e),
+            other => other,
+        }
     })();
     out.workspace = storage;
     result
+}
+
+/// The generalized Schur (QZ) candidate of [`crate::qz`] from the original data, into
+/// `w.x`, refined and verified by [`finish`] as the doubling's is.
+fn schur_fallback(
+    p: &Problem,
+    t: &Transformed,
+    params: &DareParams,
+    w: &mut Work,
+    out: &mut DareSolution,
+) -> Result<(), LinalgError> {
+    let data = crate::qz::Riccati {
+        n: p.n,
+        m: p.m,
+        a: &p.a,
+        b: &p.b,
+        q: &p.q,
+        r: &p.r,
+        s: p.s.as_deref(),
+    };
+    let x = crate::qz::stabilizing_solution(&data).map_err(|f| LinalgError::NoConvergence {
+        method: f.method(),
+        iterations: 0,
+        residual: f64::NAN,
+    })?;
+    refill(&mut w.x, &x);
+    let d = Doubled {
+        iterations: 0,
+        low_rank_steps: 0,
+        scaling: 1.0,
+        exhausted: false,
+        schur: true,
+    };
+    finish(p, t, d, params, w, out)
 }
 
 /// The buffers of the general path, kept in a [`DareWorkspace`].
@@ -1021,6 +1093,8 @@ struct Doubled {
     /// Stopped by `DareParams::max_iterations`, before any of its convergence tests (or a
     /// diverging H) ended it.
     exhausted: bool,
+    /// The iterate is the generalized Schur fallback's, not the doubling's.
+    schur: bool,
 }
 
 /// Structure-preserving doubling on the transformed problem; `X = c H_inf`.
@@ -1210,6 +1284,7 @@ fn doubling(
         low_rank_steps,
         scaling: c,
         exhausted,
+        schur: false,
     })
 }
 
@@ -1696,6 +1771,16 @@ fn finish(
             residual,
         };
         let converged = residual <= params.residual_tolerance;
+        // The fallback's candidate must be stable beyond the rounding of forming A - BK:
+        // on data that badly scaled (a = 1e20, b = q = r = 1) a wrong X can have both a
+        // rounding-level residual and a computed closed loop inside the circle.
+        if d.schur && !(radius + closed_loop_resolution(p, &w.k) < limit) {
+            return Err(LinalgError::NoConvergence {
+                method: "dare (generalized schur: closed loop within rounding of the unit circle)",
+                iterations: 0,
+                residual,
+            });
+        }
         if !(radius < limit) {
             // A doubling cut short by `max_iterations` that left the residual above the
             // tolerance says nothing about the problem: its unstable closed loop is that
@@ -1748,10 +1833,11 @@ fn finish(
     });
     out.closed_loop_eigenvalues = eigs;
     outcome?;
-    let method = if refinement_steps > 0 {
-        DareMethod::DoublingWithNewtonRefinement
-    } else {
-        DareMethod::Doubling
+    let method = match (d.schur, refinement_steps > 0) {
+        (false, false) => DareMethod::Doubling,
+        (false, true) => DareMethod::DoublingWithNewtonRefinement,
+        (true, false) => DareMethod::GeneralizedSchur,
+        (true, true) => DareMethod::GeneralizedSchurWithNewtonRefinement,
     };
     copy_to_mat(&mut out.x, &w.x, n, n);
     copy_to_mat(&mut out.k, &w.k, p.m, n);
@@ -2619,6 +2705,58 @@ mod tests {
                 }
                 Err(other) => panic!("a {av:?}: {other}"),
             }
+        }
+    }
+
+    /// Problems the doubling fails on in rounding (three of
+    /// `rounding_failures_of_the_doubling_are_not_claims_about_the_problem`: mixed scalar
+    /// modes with a closed form), solved by the generalized Schur fallback at least as
+    /// accurately as SciPy 1.17.1's `solve_discrete_are`, whose relative Frobenius errors
+    /// on them are 4.6e-12, 4.9e-16 and 1.1e-15 (ours 8.7e-17, 1.0e-16, 8.2e-17 when the
+    /// fallback was added).
+    #[test]
+    fn the_generalized_schur_fallback_solves_what_the_doubling_cannot() {
+        let scipy = [4.6e-12, 4.9e-16, 1.1e-15];
+        let cases: [(f64, f64, Modes, Modes, Modes, Modes); 3] = [
+            (
+                0.5157822256526985,
+                0.8567197299588406,
+                [1e-8, 1000.0],
+                [1e-4, 1e-4],
+                [1e8, 1.0],
+                [1.0, 1.0],
+            ),
+            (
+                -0.6189374760177493,
+                -0.7854402592054842,
+                [1000.0, 2.0],
+                [1.0, 1.0],
+                [1e8, 1e-8],
+                [1.0, 1.0],
+            ),
+            (
+                0.5523623015260111,
+                -0.8336041553716537,
+                [1000.0, 2.0],
+                [1.0, 1.0],
+                [1e8, 1e-8],
+                [1.0, 1.0],
+            ),
+        ];
+        for ((c, s, av, bv, qv, rv), scipy) in cases.into_iter().zip(scipy) {
+            let [a, b, q, r, want] = mixed_modes(c, s, av, bv, qv, rv);
+            let sol = solve(a, b, q, r).unwrap_or_else(|e| panic!("a {av:?}: {e}"));
+            let err = (&sol.x - &want).norm_l2() / want.norm_l2();
+            assert!(err <= scipy, "a {av:?}: {err:e} against SciPy's {scipy:e}");
+            assert!(
+                matches!(
+                    sol.info.method,
+                    DareMethod::GeneralizedSchur | DareMethod::GeneralizedSchurWithNewtonRefinement
+                ),
+                "a {av:?}: {:?}",
+                sol.info
+            );
+            assert_eq!(sol.info.iterations, 0);
         }
     }
 

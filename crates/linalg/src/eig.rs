@@ -493,7 +493,15 @@ fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
         return (k, l);
     }
 
-    // Scaling by powers of two (LAPACK 3.5+ dgebal, 2-norm version).
+    scale_window(h, n, k, l, scale);
+    (k, l)
+}
+
+/// The scaling of [`balance`] (LAPACK 3.5+ `dgebal`, 2-norm version) on the window
+/// `k..=l` of `h`: rows and columns by powers of two until their 2-norms are comparable,
+/// `h` overwritten with $D^{-1} H D$ and $D$ (on `k..=l`) in `scale`.
+#[inline(always)]
+pub(crate) fn scale_window(h: &mut [f64], n: usize, k: usize, l: usize, scale: &mut [f64]) {
     const RADIX: f64 = 2.0;
     const FACTOR: f64 = 0.95;
     let sfmin1 = f64::MIN_POSITIVE / f64::EPSILON;
@@ -563,7 +571,6 @@ fn balance(h: &mut [f64], n: usize, scale: &mut [f64]) -> (usize, usize) {
             break;
         }
     }
-    (k, l)
 }
 
 /// Reduces the window `ilo..=ihi` of `h` to upper Hessenberg form by Householder

@@ -45,6 +45,7 @@ mod eig;
 mod error;
 mod expm;
 mod helpers;
+mod qz;
 pub mod seq;
 mod small;
 mod stein;

@@ -6,8 +6,9 @@
 //!
 //! Every problem has a stabilizing solution (every b_i is nonzero, every q_i positive, R
 //! positive definite), but G H cancels from entries up to about 1e24, which defeats the
-//! doubling on many of them: on this family (900 problems, seed 23) SciPy 1.17.1 solved
-//! about a fifth to 1e-12, we about half (sweep of the session that added this test).
+//! doubling on many of them (the generalized Schur fallback then solves most): on this
+//! family (900 problems, seed 23) SciPy 1.17.1 solved about a fifth to 1e-12, we more
+//! than half, every one of SciPy's included.
 //! What the solver must never do here is claim something false about the problem, or
 //! return an X whose error its condition report does not cover.
 
@@ -42,6 +43,24 @@ fn rel_err1(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
     }
     num / den
 }
+
+/// The trials of the sweep below that SciPy 1.17.1 (`scipy.linalg.solve_discrete_are`,
+/// default balancing, numpy 2 on LAPACK) solved to a relative Frobenius error of 1e-12
+/// against the closed form: 175 of the 900 (computed on the sweep's matrices, written out
+/// by the sweep's generator in the session that added the generalized Schur fallback).
+/// Accuracy no worse than SciPy's: every one must be solved to 1e-12 here too (seven of
+/// them were refused before that fallback: trials 237, 276, 297, 550, 591, 723 and 768).
+const SCIPY_SOLVED: [usize; 175] = [
+    0, 3, 9, 12, 27, 30, 39, 42, 45, 57, 63, 66, 70, 72, 84, 87, 93, 99, 106, 108, 111, 117, 120,
+    126, 129, 132, 138, 139, 144, 147, 150, 153, 156, 162, 165, 171, 174, 177, 180, 186, 195, 202,
+    204, 213, 214, 216, 222, 228, 234, 237, 240, 246, 264, 267, 273, 276, 279, 280, 282, 288, 294,
+    297, 300, 303, 309, 312, 324, 342, 357, 360, 361, 363, 366, 369, 372, 375, 378, 390, 396, 399,
+    408, 411, 420, 426, 429, 432, 435, 441, 445, 459, 462, 471, 474, 483, 489, 498, 502, 513, 519,
+    522, 525, 528, 531, 534, 537, 543, 550, 562, 564, 567, 570, 573, 574, 576, 579, 580, 582, 591,
+    603, 604, 606, 615, 618, 630, 633, 642, 657, 660, 661, 676, 681, 693, 696, 699, 717, 723, 726,
+    729, 735, 739, 744, 747, 751, 754, 756, 768, 771, 774, 777, 780, 783, 786, 792, 795, 798, 801,
+    804, 807, 810, 816, 819, 825, 834, 840, 843, 846, 852, 853, 855, 867, 870, 876, 877, 888, 894,
+];
 
 #[test]
 fn mixed_modes_are_solved_or_refused_without_false_claims() {
@@ -91,6 +110,11 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
                 answered += 1;
                 if (&sol.x - &want).norm_l2() <= 1e-12 * want.norm_l2() {
                     solved += 1;
+                } else if SCIPY_SOLVED.contains(&trial) {
+                    failures.push(format!(
+                        "trial {trial} (n {n}): error {:e}, SciPy's below 1e-12",
+                        (&sol.x - &want).norm_l2() / want.norm_l2()
+                    ));
                 }
                 let err = rel_err1(&sol.x, &want);
                 match dare_condition(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &sol) {
@@ -100,6 +124,9 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
                         "trial {trial} (n {n}): error {err:e} not covered by {other:?}"
                     )),
                 }
+            }
+            Err(e) if SCIPY_SOLVED.contains(&trial) => {
+                failures.push(format!("trial {trial} (n {n}): {e}, SciPy solved it"));
             }
             // The solver's own failure, said as such.
             Err(LinalgError::NoConvergence { .. }) => {}
@@ -120,10 +147,11 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 413 of the sweep's
-    // 900 problems (SciPy on 189); on this seed it must stay above two fifths.
+    // A regression floor, not a target: the solver reached 1e-12 on 473 of the sweep's
+    // 900 problems (415 before the generalized Schur fallback; SciPy 175); on this seed
+    // it must stay at half or above.
     assert!(
-        solved * 5 >= trials * 2,
+        solved * 2 >= trials,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
     );
 }

@@ -1,0 +1,613 @@
+//! The stabilizing DARE solution from the ordered generalized Schur (QZ) form of the
+//! extended symplectic pencil: the fallback of [`crate::dare`] when the structure-preserving
+//! doubling fails in rounding (the method of SciPy's `solve_discrete_are` and, in real
+//! arithmetic, of SLICOT SB02OD).
+//!
+//! The pencil (Van Dooren 1981, "A generalized eigenvalue approach for solving Riccati
+//! equations", SIAM J. Sci. Stat. Comput. 2(2)) of order $2n + m$,
+//! $$H = \begin{bmatrix} A & 0 & B \\ -Q & I & -S \\ S^T & 0 & R \end{bmatrix},\quad
+//!   J = \begin{bmatrix} I & 0 & 0 \\ 0 & A^T & 0 \\ 0 & -B^T & 0 \end{bmatrix},$$
+//! needs no inverse of $R$ or $A$. It is balanced (a diagonal similarity of the form
+//! $\operatorname{diag}(E, E^{-1}, F)$, which keeps the structure; Benner 1997), its last
+//! $m$ columns are compressed away by an orthogonal transformation from the left, and the
+//! remaining $2n \times 2n$ pencil is brought to complex generalized Schur form
+//! $Q^H H Z = S$, $Q^H J Z = T$ by faer's QZ. Swaps of adjacent diagonal pairs by unitary
+//! rotations (as LAPACK `ztgex2`) move the $n$ eigenvalues inside the unit circle to the
+//! front; the first $n$ columns of $Z$, $[Z_{1}; Z_{2}]$, then span the stable deflating
+//! subspace, and $X = Z_{2} Z_{1}^{-1}$.
+//!
+//! What is returned is a candidate only: [`crate::dare`] refines and verifies it as it does
+//! the doubling's.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::gevd::{ComputeEigenvectors, GeneralizedSchurParams, gen_hessenberg, qz_cplx};
+use faer::{Mat, Par, c64};
+
+/// The data of a DARE, column-major (`a`, `q` `n x n`, `b`, `s` `n x m`, `r` `m x m`).
+pub(crate) struct Riccati<'a> {
+    pub(crate) n: usize,
+    pub(crate) m: usize,
+    pub(crate) a: &'a [f64],
+    pub(crate) b: &'a [f64],
+    pub(crate) q: &'a [f64],
+    pub(crate) r: &'a [f64],
+    pub(crate) s: Option<&'a [f64]>,
+}
+
+/// Why the generalized Schur method gave no candidate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Failure {
+    /// The pencil does not have exactly `n` eigenvalues strictly inside the unit circle
+    /// (in rounding).
+    StableCount,
+    /// The computed Schur form or its reordering does not reproduce the pencil (faer's QZ
+    /// left a block unreduced, or a swap was unstable).
+    Decomposition,
+    /// $Z_1$ is singular to working precision (the stable subspace is not a graph).
+    SingularBasis,
+}
+
+impl Failure {
+    /// What failed, for an error's method string.
+    pub(crate) fn method(self) -> &'static str {
+        match self {
+            Failure::StableCount => "dare (generalized schur: not n stable eigenvalues)",
+            Failure::Decomposition => "dare (generalized schur: qz or its reordering failed)",
+            Failure::SingularBasis => "dare (generalized schur: z11 singular)",
+        }
+    }
+}
+
+/// The candidate stabilizing solution ($n \times n$, column-major, symmetrized), or why
+/// there is none.
+pub(crate) fn stabilizing_solution(d: &Riccati<'_>) -> Result<Vec<f64>, Failure> {
+    let (n, m) = (d.n, d.m);
+    let big = 2 * n + m;
+    let (mut h, mut j) = pencil(d);
+    // Scaling both by a power of two changes neither eigenvalues nor deflating subspaces,
+    // and keeps |H| + |J|, the balancing's norms and H -+ J below overflow.
+    scale_to_unit(&mut h, &mut j)?;
+    let e = balance(&h, &j, n, m);
+    for col in 0..big {
+        for row in 0..big {
+            let f = e[row] / e[col];
+            h[row + col * big] *= f;
+            j[row + col * big] *= f;
+        }
+    }
+    // Compress: with Q_c' [H3] = [R3; 0] (H3 the last m columns), the pencil's finite part
+    // is the last 2n rows of Q_c' [H1, J1] restricted to the first 2n columns.
+    let nn2 = 2 * n;
+    let mut c = h[nn2 * big..].to_vec();
+    let mut h1 = h[..nn2 * big].to_vec();
+    let mut j1 = j[..nn2 * big].to_vec();
+    householder_qr(&mut c, big, m, &mut [&mut h1, &mut j1], nn2);
+    let take = |v: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; nn2 * nn2];
+        for col in 0..nn2 {
+            out[col * nn2..(col + 1) * nn2].copy_from_slice(&v[m + col * big..big + col * big]);
+        }
+        out
+    };
+    // The Cayley transform: (H - J) z = mu (H + J) z, mu = (lambda - 1) / (lambda + 1),
+    // has the same deflating subspaces, the unit circle on the imaginary axis, and no
+    // infinite eigenvalue (lambda = 0 and infinity, from a singular A, become -1 and 1).
+    // faer 0.24's QZ mishandles those: its chase of a zero on T's diagonal rotates rows of
+    // Q, not columns, and on the mixed-mode sweep (tests/dare_mixed_modes.rs) its Schur
+    // forms of pencils with a near-singular T did not reproduce the pencil (169 of 900).
+    // Scaled again after the balancing; entries below 2^-110 of the largest go to zero: a
+    // perturbation 1e17 times below the QZ's own backward error, which keeps subnormal
+    // numbers (a hundred times slower) out of the iteration.
+    let (mut h2, mut j2) = (take(&h1), take(&j1));
+    scale_to_unit(&mut h2, &mut j2)?;
+    let tiny = (-110.0_f64).exp2();
+    let flush = |v: f64| if v.abs() < tiny { 0.0 } else { v };
+    let minus: Vec<f64> = h2.iter().zip(&j2).map(|(h, j)| flush(h - j)).collect();
+    let plus: Vec<f64> = h2.iter().zip(&j2).map(|(h, j)| flush(h + j)).collect();
+    let mut schur = Schur::new(&minus, &plus, nn2)?;
+    let stable = schur.order_stable_first()?;
+    if stable != n {
+        return Err(Failure::StableCount);
+    }
+    if !schur.reproduces(&minus, &plus) {
+        return Err(Failure::Decomposition);
+    }
+    // X_bal Z1 = Z2, i.e. Z1' X_bal' = Z2'; then X = E X_bal E. Its imaginary part is
+    // rounding when the stable eigenvalues are closed under conjugation; when they are not
+    // (a pair split by the unit circle in rounding) the real part does not verify.
+    let z1t = Mat::<c64>::from_fn(n, n, |r, k| schur.z[(k, r)]);
+    let z2t = Mat::<c64>::from_fn(n, n, |r, k| schur.z[(n + k, r)]);
+    let xt = solve_complex(z1t, z2t).ok_or(Failure::SingularBasis)?;
+    let mut x = vec![0.0; n * n];
+    for col in 0..n {
+        for row in 0..n {
+            x[row + col * n] = xt[(col, row)].re * e[row] * e[col];
+        }
+    }
+    crate::dense::symmetrize_in_place(&mut x, n);
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(Failure::SingularBasis)
+    }
+}
+
+/// Scales `h` and `j` by one power of two to a largest entry in $[1/2, 2)$; refuses a
+/// non-finite or zero pencil.
+fn scale_to_unit(h: &mut [f64], j: &mut [f64]) -> Result<(), Failure> {
+    let top = h
+        .iter()
+        .chain(j.iter())
+        .fold(0.0_f64, |t, v| t.max(v.abs()));
+    if !(top.is_finite() && top > 0.0) {
+        return Err(Failure::Decomposition);
+    }
+    let unit = (-top.log2().round()).exp2();
+    for v in h.iter_mut().chain(j.iter_mut()) {
+        *v *= unit;
+    }
+    Ok(())
+}
+
+/// The extended pencil $(H, J)$ of the module docs, column-major of order $2n + m$.
+fn pencil(d: &Riccati<'_>) -> (Vec<f64>, Vec<f64>) {
+    let (n, m) = (d.n, d.m);
+    let big = 2 * n + m;
+    let mut h = vec![0.0; big * big];
+    let mut j = vec![0.0; big * big];
+    let at = |v: &mut Vec<f64>, row: usize, col: usize, x: f64| v[row + col * big] = x;
+    for col in 0..n {
+        for row in 0..n {
+            at(&mut h, row, col, d.a[row + col * n]);
+            at(&mut h, n + row, col, -d.q[row + col * n]);
+            at(&mut j, n + row, n + col, d.a[col + row * n]);
+        }
+        at(&mut h, n + col, n + col, 1.0);
+        at(&mut j, col, col, 1.0);
+    }
+    for k in 0..m {
+        for row in 0..n {
+            let bv = d.b[row + k * n];
+            let sv = d.s.map_or(0.0, |s| s[row + k * n]);
+            at(&mut h, row, 2 * n + k, bv);
+            at(&mut h, n + row, 2 * n + k, -sv);
+            at(&mut h, 2 * n + k, row, sv);
+            at(&mut j, 2 * n + k, n + row, -bv);
+        }
+        for row in 0..m {
+            at(&mut h, 2 * n + row, 2 * n + k, d.r[row + k * m]);
+        }
+    }
+    (h, j)
+}
+
+/// The diagonal similarity $D$ ($H \leftarrow D H D^{-1}$) that balances the pencil while
+/// keeping its structure: LAPACK `dgebal`'s scaling (powers of two, no permutation) of
+/// $|H| + |J|$ without its diagonal gives $D_0^{-1} M D_0$, and $D$ pairs state $i$ with
+/// co-state $n + i$ as $2^{\pm s_i}$, $s_i$ the rounded mean of their exponents (as SciPy
+/// does, after Benner 1997).
+fn balance(h: &[f64], j: &[f64], n: usize, m: usize) -> Vec<f64> {
+    let big = 2 * n + m;
+    let mut w: Vec<f64> = h.iter().zip(j).map(|(a, b)| a.abs() + b.abs()).collect();
+    for i in 0..big {
+        w[i + i * big] = 0.0;
+    }
+    let mut d0 = vec![1.0; big];
+    crate::eig::scale_window(&mut w, big, 0, big - 1, &mut d0);
+    let mut e = vec![1.0; big];
+    for i in 0..n {
+        let s = ((d0[n + i].log2() - d0[i].log2()) / 2.0).round_ties_even();
+        e[i] = s.exp2();
+        e[n + i] = (-s).exp2();
+    }
+    for k in 0..m {
+        e[2 * n + k] = 1.0 / d0[2 * n + k];
+    }
+    e
+}
+
+/// Householder QR of the `rows x cols` column-major `a` (`rows >= cols`) in place: `a`
+/// becomes $R$ on and above its diagonal (below it, the rounding left by the
+/// reflections); the same reflections, $Q^T$, are applied from the left to each of
+/// `others` (`rows x ncols` each).
+fn householder_qr(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    others: &mut [&mut Vec<f64>],
+    ncols: usize,
+) {
+    let mut v = vec![0.0; rows];
+    for k in 0..cols.min(rows.saturating_sub(1)) {
+        let x = &a[k + k * rows..(k + 1) * rows];
+        let norm = x.iter().map(|t| t * t).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            continue;
+        }
+        let alpha = if x[0] > 0.0 { -norm } else { norm };
+        let len = rows - k;
+        v[..len].copy_from_slice(x);
+        v[0] -= alpha;
+        let vv = v[..len].iter().map(|t| t * t).sum::<f64>();
+        if vv == 0.0 {
+            continue;
+        }
+        let tau = 2.0 / vv;
+        let reflect = |m: &mut [f64], from: usize, to: usize| {
+            for col in from..to {
+                let c = &mut m[k + col * rows..(col + 1) * rows];
+                let dot = c.iter().zip(&v[..len]).map(|(a, b)| a * b).sum::<f64>() * tau;
+                for (ci, vi) in c.iter_mut().zip(&v[..len]) {
+                    *ci -= dot * vi;
+                }
+            }
+        };
+        reflect(a, k, cols);
+        for o in others.iter_mut() {
+            reflect(o, 0, ncols);
+        }
+    }
+}
+
+/// A complex generalized Schur form $H = Q S Z^H$, $J = Q T Z^H$ ($S$, $T$ upper
+/// triangular).
+struct Schur {
+    s: Mat<c64>,
+    t: Mat<c64>,
+    q: Mat<c64>,
+    z: Mat<c64>,
+}
+
+impl Schur {
+    /// The complex generalized Schur form of the real `size x size` pencil `(h, j)`
+    /// (column-major), by our Householder QR of `j` and faer's Hessenberg-triangular
+    /// reduction and QZ iteration.
+    ///
+    /// faer 0.24's QZ gives up silently after $30 n$ sweeps (a Hessenberg block left
+    /// unreduced: 45 of the mixed-mode sweep's 900 pencils); resuming it from where it
+    /// stopped finished all but 3 within four more calls. Still unreduced after those (or
+    /// after a call that reduced nothing more), the form is refused.
+    fn new(h: &[f64], j: &[f64], size: usize) -> Result<Self, Failure> {
+        // T upper triangular (faer's Hessenberg reduction wants it), H along; the same
+        // reflections applied to the identity give Q_j'.
+        let (mut ha, mut jt) = (h.to_vec(), j.to_vec());
+        let mut qt = vec![0.0; size * size];
+        for i in 0..size {
+            qt[i + i * size] = 1.0;
+        }
+        householder_qr(&mut jt, size, size, &mut [&mut ha, &mut qt], size);
+        let cplx = |v: &[f64], row: usize, col: usize| c64::new(v[row + col * size], 0.0);
+        let mut s = Mat::<c64>::from_fn(size, size, |r, k| cplx(&ha, r, k));
+        let mut t = Mat::<c64>::from_fn(size, size, |r, k| {
+            if r > k {
+                c64::new(0.0, 0.0)
+            } else {
+                cplx(&jt, r, k)
+            }
+        });
+        let mut q = Mat::<c64>::from_fn(size, size, |r, k| cplx(&qt, k, r));
+        let mut z = Mat::<c64>::identity(size, size);
+        let hp = <gen_hessenberg::GeneralizedHessenbergParams as faer::Auto<c64>>::auto();
+        let sp = <GeneralizedSchurParams as faer::Auto<c64>>::auto();
+        let mut buf = MemBuffer::new(
+            gen_hessenberg::generalized_hessenberg_scratch::<c64>(size, hp)
+                .or(qz_cplx::hessenberg_to_qz_scratch::<c64>(size, Par::Seq, sp)),
+        );
+        let stack = MemStack::new(&mut buf);
+        gen_hessenberg::generalized_hessenberg(
+            s.as_mut(),
+            t.as_mut(),
+            Some(q.as_mut()),
+            Some(z.as_mut()),
+            Par::Seq,
+            stack,
+            hp,
+        );
+        let mut alpha = faer::Col::<c64>::zeros(size);
+        let mut beta = faer::Col::<c64>::zeros(size);
+        let zero = c64::new(0.0, 0.0);
+        let unreduced = |s: &Mat<c64>| (1..size).filter(|&k| s[(k, k - 1)] != zero).count();
+        let mut left = size;
+        for _ in 0..5 {
+            qz_cplx::hessenberg_to_qz(
+                s.as_mut(),
+                t.as_mut(),
+                Some(q.as_mut()),
+                Some(z.as_mut()),
+                alpha.as_mut(),
+                beta.as_mut(),
+                ComputeEigenvectors::Yes,
+                Par::Seq,
+                sp,
+                stack,
+            );
+            if !(0..size).all(|k| s[(k, k)].is_finite() && t[(k, k)].is_finite()) {
+                return Err(Failure::Decomposition);
+            }
+            let now = unreduced(&s);
+            if now == 0 {
+                return Ok(Self { s, t, q, z });
+            }
+            // Resumed only while it makes progress.
+            if now >= left {
+                break;
+            }
+            left = now;
+        }
+        Err(Failure::Decomposition)
+    }
+
+    /// Moves the eigenvalues in the open left half plane ($\operatorname{Re}(s_{kk}
+    /// \bar t_{kk}) < 0$; of the Cayley-transformed pencil, those of the original pencil
+    /// strictly inside the unit circle) to the leading positions by adjacent swaps, keeping
+    /// the others' order; returns how many there are.
+    fn order_stable_first(&mut self) -> Result<usize, Failure> {
+        let size = self.s.nrows();
+        let mut stable: Vec<bool> = (0..size)
+            .map(|k| (self.s[(k, k)] * self.t[(k, k)].conj()).re < 0.0)
+            .collect();
+        let mut placed = 0;
+        for i in 0..size {
+            if !stable[i] {
+                continue;
+            }
+            for k in (placed..i).rev() {
+                self.swap(k)?;
+                stable.swap(k, k + 1);
+            }
+            placed += 1;
+        }
+        Ok(placed)
+    }
+
+    /// Exchanges the diagonal pairs at `k` and `k + 1` (LAPACK `ztgex2`'s rotations).
+    fn swap(&mut self, k: usize) -> Result<(), Failure> {
+        let size = self.s.nrows();
+        let (s11, s12, s22) = (self.s[(k, k)], self.s[(k, k + 1)], self.s[(k + 1, k + 1)]);
+        let (t11, t12, t22) = (self.t[(k, k)], self.t[(k, k + 1)], self.t[(k + 1, k + 1)]);
+        // The right eigenvector of the 2x2 pencil for the pair (s22, t22) spans the null
+        // space of t22 S - s22 T, whose second row is zero.
+        let f = t22 * s11 - s22 * t11;
+        let g = t22 * s12 - s22 * t12;
+        let (v1, v2) = unit(g, -f).ok_or(Failure::Decomposition)?;
+        // Z_r = [v, v_perp]: columns k, k + 1 of S, T (rows up to k + 1) and of Z.
+        let rotate_cols = |m: &mut Mat<c64>, rows: usize| {
+            for r in 0..rows {
+                let (a, b) = (m[(r, k)], m[(r, k + 1)]);
+                m[(r, k)] = a * v1 + b * v2;
+                m[(r, k + 1)] = b * v1.conj() - a * v2.conj();
+            }
+        };
+        rotate_cols(&mut self.s, k + 2);
+        rotate_cols(&mut self.t, k + 2);
+        rotate_cols(&mut self.z, size);
+        // Q_r's first column is the common direction of S v and T v: take the larger
+        // relative to its block.
+        let norm = |a: c64, b: c64, c: c64| (a.norm_sqr() + b.norm_sqr() + c.norm_sqr()).sqrt();
+        let (ns, nt) = (norm(s11, s12, s22), norm(t11, t12, t22));
+        let (sv, tv) = (
+            (self.s[(k, k)], self.s[(k + 1, k)]),
+            (self.t[(k, k)], self.t[(k + 1, k)]),
+        );
+        let ws = (sv.0.norm_sqr() + sv.1.norm_sqr()).sqrt() / ns.max(f64::MIN_POSITIVE);
+        let wt = (tv.0.norm_sqr() + tv.1.norm_sqr()).sqrt() / nt.max(f64::MIN_POSITIVE);
+        let (w1, w2) = if ws >= wt { sv } else { tv };
+        let (w1, w2) = unit(w1, w2).ok_or(Failure::Decomposition)?;
+        // Rows k, k + 1 of S and T by Q_r^H; columns k, k + 1 of Q by Q_r.
+        let rotate_rows = |m: &mut Mat<c64>| {
+            for c in k..size {
+                let (a, b) = (m[(k, c)], m[(k + 1, c)]);
+                m[(k, c)] = a * w1.conj() + b * w2.conj();
+                m[(k + 1, c)] = b * w1 - a * w2;
+            }
+        };
+        rotate_rows(&mut self.s);
+        rotate_rows(&mut self.t);
+        for r in 0..size {
+            let (a, b) = (self.q[(r, k)], self.q[(r, k + 1)]);
+            self.q[(r, k)] = a * w1 + b * w2;
+            self.q[(r, k + 1)] = b * w1.conj() - a * w2.conj();
+        }
+        // What is left below the diagonal is the swap's error: it must be at rounding
+        // level relative to the blocks.
+        let tol = 1e3 * f64::EPSILON;
+        if !(self.s[(k + 1, k)].norm() <= tol * ns && self.t[(k + 1, k)].norm() <= tol * nt) {
+            return Err(Failure::Decomposition);
+        }
+        self.s[(k + 1, k)] = c64::new(0.0, 0.0);
+        self.t[(k + 1, k)] = c64::new(0.0, 0.0);
+        Ok(())
+    }
+
+    /// Whether $Q S Z^H$ and $Q T Z^H$ reproduce `h` and `j` (real, column-major) to a
+    /// small multiple of rounding in norm.
+    fn reproduces(&self, h: &[f64], j: &[f64]) -> bool {
+        let size = self.s.nrows();
+        let check = |m: &Mat<c64>, want: &[f64]| {
+            let prod = &self.q * m * self.z.adjoint();
+            let (mut err, mut scale) = (0.0_f64, 0.0_f64);
+            for c in 0..size {
+                for r in 0..size {
+                    let w = want[r + c * size];
+                    err += (prod[(r, c)] - c64::new(w, 0.0)).norm_sqr();
+                    scale += w * w;
+                }
+            }
+            err.sqrt() <= 1e3 * (size as f64) * f64::EPSILON * scale.sqrt()
+        };
+        check(&self.s, h) && check(&self.t, j)
+    }
+}
+
+/// $(a, b) / \|(a, b)\|$, or `None` for a zero or non-finite vector.
+fn unit(a: c64, b: c64) -> Option<(c64, c64)> {
+    let norm = (a.norm_sqr() + b.norm_sqr()).sqrt();
+    (norm > 0.0 && norm.is_finite()).then(|| (a / norm, b / norm))
+}
+
+/// $A^{-1} B$ by Gaussian elimination with partial pivoting, or `None` when a pivot is
+/// below rounding relative to $A$ (reciprocal condition under $\varepsilon$, as SciPy's
+/// test).
+fn solve_complex(mut a: Mat<c64>, mut b: Mat<c64>) -> Option<Mat<c64>> {
+    let n = a.nrows();
+    let nrhs = b.ncols();
+    let scale = (0..n)
+        .flat_map(|c| (0..n).map(move |r| (r, c)))
+        .fold(0.0_f64, |acc, (r, c)| acc.max(a[(r, c)].norm()));
+    for k in 0..n {
+        let p = (k..n).max_by(|&x, &y| a[(x, k)].norm().total_cmp(&a[(y, k)].norm()))?;
+        if !(a[(p, k)].norm() > f64::EPSILON * scale) {
+            return None;
+        }
+        for c in 0..n {
+            let t = a[(k, c)];
+            a[(k, c)] = a[(p, c)];
+            a[(p, c)] = t;
+        }
+        for c in 0..nrhs {
+            let t = b[(k, c)];
+            b[(k, c)] = b[(p, c)];
+            b[(p, c)] = t;
+        }
+        let pivot = a[(k, k)];
+        for r in k + 1..n {
+            let l = a[(r, k)] / pivot;
+            if l == c64::new(0.0, 0.0) {
+                continue;
+            }
+            for c in k..n {
+                let v = a[(k, c)];
+                a[(r, c)] -= l * v;
+            }
+            for c in 0..nrhs {
+                let v = b[(k, c)];
+                b[(r, c)] -= l * v;
+            }
+        }
+    }
+    for c in 0..nrhs {
+        for r in (0..n).rev() {
+            let mut v = b[(r, c)];
+            for k in r + 1..n {
+                v -= a[(r, k)] * b[(k, c)];
+            }
+            b[(r, c)] = v / a[(r, r)];
+        }
+    }
+    Some(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn solve(a: &[f64], b: &[f64], q: &[f64], r: &[f64], n: usize, m: usize) -> Vec<f64> {
+        let d = Riccati {
+            n,
+            m,
+            a,
+            b,
+            q,
+            r,
+            s: None,
+        };
+        stabilizing_solution(&d).expect("a stabilizing solution")
+    }
+
+    #[test]
+    fn scalar_closed_form() {
+        // x = a^2 x - (a b x)^2 / (r + b^2 x) + q with a = 2, b = q = r = 1:
+        // x^2 - 4x - 1 = 0, stabilizing root 2 + sqrt 5.
+        let x = solve(&[2.0], &[1.0], &[1.0], &[1.0], 1, 1);
+        assert!((x[0] - (2.0 + 5f64.sqrt())).abs() < 1e-14 * x[0], "{x:?}");
+        // Badly scaled: a = 0.5, b = 1e4, q = 1e-8, r = 1e8; closed form below.
+        let (a, b, q, r) = (0.5_f64, 1e4, 1e-8, 1e8);
+        let lin = r * (1.0 - a * a) - q * b * b;
+        let want = 2.0 * q * r / (lin + (lin * lin + 4.0 * b * b * q * r).sqrt());
+        let x = solve(&[a], &[b], &[q], &[r], 1, 1);
+        assert!((x[0] - want).abs() < 1e-13 * want, "{} vs {want}", x[0]);
+    }
+
+    #[test]
+    fn decoupled_modes_match_their_scalar_solutions() {
+        // diag(2, 0.5, -3, 0, 1e-8) with b = diag(1, 1e-2, 1e3, 1, 1) on five inputs; x_ii
+        // solves the i-th scalar DARE (closed form as in scalar_closed_form). The zero and
+        // 1e-8 modes put eigenvalues at and near 0 and infinity in the pencil.
+        let modes = [
+            (2.0, 1.0, 1.0, 1.0),
+            (0.5, 1e-2, 1e3, 1e-3),
+            (-3.0, 1e3, 1e-4, 1e2),
+            (0.0, 1.0, 2.0, 1.0),
+            (1e-8, 1.0, 1.0, 1.0),
+        ];
+        let n = modes.len();
+        let diag = |k: usize| {
+            let mut v = vec![0.0; n * n];
+            for (i, m) in modes.iter().enumerate() {
+                v[i + i * n] = [m.0, m.1, m.2, m.3][k];
+            }
+            v
+        };
+        let x = solve(&diag(0), &diag(1), &diag(2), &diag(3), n, n);
+        for (i, &(a, b, q, r)) in modes.iter().enumerate() {
+            let lin = r * (1.0 - a * a) - q * b * b;
+            let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+            let want = if lin > 0.0 {
+                2.0 * q * r / (lin + disc)
+            } else {
+                (-lin + disc) / (2.0 * b * b)
+            };
+            assert!(
+                (x[i + i * n] - want).abs() <= 1e-12 * want,
+                "mode {i}: {} vs {want}",
+                x[i + i * n]
+            );
+            for j in 0..n {
+                if j != i {
+                    assert!(
+                        x[i + j * n].abs() <= 1e-12 * want,
+                        "x[{i},{j}] = {}",
+                        x[i + j * n]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reordering_keeps_the_decomposition() {
+        // Random pencils (seeded normal entries) of orders 6 and 40 (faer's blocked QZ) in
+        // Schur form, reordered: they must still reproduce the pencil, with the same
+        // eigenvalues, those in the left half plane first.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        for n in [6, 40] {
+            let mut normal = || rng.sample::<f64, _>(rand_distr::StandardNormal);
+            let h: Vec<f64> = (0..n * n).map(|_| normal()).collect();
+            let j: Vec<f64> = (0..n * n).map(|_| normal()).collect();
+            let mut schur = Schur::new(&h, &j, n).expect("a Schur form");
+            assert!(schur.reproduces(&h, &j), "QZ itself");
+            let eigs =
+                |sc: &Schur| -> Vec<c64> { (0..n).map(|k| sc.s[(k, k)] / sc.t[(k, k)]).collect() };
+            let before = eigs(&schur);
+            let stable = schur.order_stable_first().expect("swaps");
+            assert!(schur.reproduces(&h, &j), "after reordering");
+            let after = eigs(&schur);
+            assert_eq!(stable, before.iter().filter(|e| e.re < 0.0).count());
+            assert!(stable > 0 && stable < n, "{before:?}");
+            assert!(
+                after[..stable].iter().all(|e| e.re < 0.0)
+                    && after[stable..].iter().all(|e| e.re >= 0.0),
+                "{after:?}"
+            );
+            // The same eigenvalues: each of before has one of after within rounding.
+            for e in &before {
+                let nearest = after
+                    .iter()
+                    .map(|f| (e - f).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(nearest <= 1e-10 * e.norm().max(1.0), "{e} lost: {after:?}");
+            }
+        }
+    }
+}

@@ -209,6 +209,10 @@ pub struct DareCondition {
     pub condition: f64,
     /// Estimated bound on $\|X - X_{\text{true}}\|_1 / \|X\|_1$ (entrywise 1-norms) from
     /// the computed residual plus a bound on the rounding in evaluating it.
+    ///
+    /// When the estimate of $\|\Omega^{-1}\|_1$ overflows (a closed loop with huge,
+    /// strongly non-normal entries), `sep` is 0 and `condition` and this bound are
+    /// infinite: no bound is known. Never NaN.
     pub forward_error_bound: f64,
 }
 
@@ -658,7 +662,14 @@ pub fn dare_condition(
             lu.solve_into(&t.a, &mut ac, n);
         }
     }
-    let inv_norm = inverse_stein_norm1(&ac, n);
+    // An estimate that overflowed (the Smith squares of a closed loop with huge, strongly
+    // non-normal entries pass f64's range: NaN on a 6x6 mixed-mode problem solved by the
+    // generalized Schur fallback) is no bound at all: sep 0, the condition and the bound
+    // infinite (a NaN there, from inf times 0 or an overflowed residual, too).
+    let inv_norm = match inverse_stein_norm1(&ac, n) {
+        v if v.is_nan() => f64::INFINITY,
+        v => v,
+    };
     let sep = 1.0 / inv_norm;
     // Perturbation expansion of Sun (1998) in the S-free form (A_hat, G, Q_hat). With the
     // shift, Y A_c enters, for the sensitivity of X (= that of Y) relative to ||X||.
@@ -694,10 +705,11 @@ pub fn dare_condition(
         bound += w.res[i].abs() + gamma * (e[i] + p.q[i].abs() + xa[i]);
     }
     let x1 = xa.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let unknown_as_infinite = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
     Ok(DareCondition {
         sep,
-        condition,
-        forward_error_bound: inv_norm * bound / x1,
+        condition: unknown_as_infinite(condition),
+        forward_error_bound: unknown_as_infinite(inv_norm * bound / x1),
     })
 }
 
@@ -2706,6 +2718,25 @@ mod tests {
                 Err(other) => panic!("a {av:?}: {other}"),
             }
         }
+    }
+
+    /// `dare_condition` never reports a NaN: where the Stein estimate of
+    /// $\|\Omega^{-1}\|_1$ overflows (here a closed loop `[[0.5, 1e200], [0, 0.5]]`,
+    /// `k = 0`, whose Smith squares pass 1e400) there is no bound, said as sep 0 and an
+    /// infinite condition and bound.
+    #[test]
+    fn an_overflowing_condition_estimate_is_no_bound_not_nan() {
+        let a = mat![[0.5, 1e200], [0.0, 0.5]];
+        let (b, q, r) = (mat![[1.0], [1.0]], Mat::<f64>::identity(2, 2), mat![[1.0]]);
+        let sol = DareSolution {
+            x: Mat::identity(2, 2),
+            k: Mat::zeros(1, 2),
+            ..DareSolution::default()
+        };
+        let c = dare_condition(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), None, &sol).unwrap();
+        assert_eq!(c.sep, 0.0, "{c:?}");
+        assert_eq!(c.condition, f64::INFINITY, "{c:?}");
+        assert_eq!(c.forward_error_bound, f64::INFINITY, "{c:?}");
     }
 
     /// Problems the doubling fails on in rounding (three of

@@ -840,10 +840,19 @@ pub(crate) fn max_abs(a: &[f64]) -> f64 {
     best
 }
 
-/// Frobenius norm, scaled to avoid overflow.
+/// Frobenius norm, scaled to avoid overflow; NaN when an entry is NaN.
 pub(crate) fn norm_fro(a: &[f64]) -> f64 {
     let scale = max_abs(a);
-    if scale == 0.0 || !scale.is_finite() {
+    // `max_abs` skips NaNs (f64::max): a matrix of NaNs and zeros has scale 0, and its
+    // norm was 0 (stein's residual of an overflowed X came out as 0).
+    if scale == 0.0 {
+        return if a.iter().any(|v| v.is_nan()) {
+            f64::NAN
+        } else {
+            0.0
+        };
+    }
+    if !scale.is_finite() {
         return scale;
     }
     let s: f64 = a.iter().map(|v| (v / scale) * (v / scale)).sum();
@@ -929,6 +938,15 @@ pub(crate) fn fit_mat(dst: &mut faer::Mat<f64>, rows: usize, cols: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn norm_fro_of_nans_is_nan() {
+        assert!(norm_fro(&[f64::NAN, 0.0, f64::NAN, f64::NAN]).is_nan());
+        assert!(norm_fro(&[f64::NAN, 3.0, 0.0, 4.0, 1.0]).is_nan());
+        assert_eq!(norm_fro(&[0.0; 5]), 0.0);
+        assert_eq!(norm_fro(&[3.0, 0.0, 4.0]), 5.0);
+        assert_eq!(norm_fro(&[f64::INFINITY, 1.0]), f64::INFINITY);
+    }
 
     fn naive(a: &[f64], b: &[f64], m: usize, n: usize, k: usize) -> Vec<f64> {
         let mut c = vec![0.0; m * n];

@@ -31,8 +31,10 @@ const MAX_DOUBLINGS: usize = 64;
 /// - [`LinalgError::NonFinite`]: a NaN or infinite entry;
 /// - [`LinalgError::NotStable`]: an eigenvalue of `a` on or outside the unit circle (the
 ///   equation then has no unique solution, or the series diverges);
-/// - [`LinalgError::NoConvergence`]: the relative residual exceeds `1e-10` (only when `a`
-///   is stable to within rounding, spectral radius about $1 - 10^{-15}$).
+/// - [`LinalgError::NoConvergence`]: the relative residual exceeds `1e-10` (when `a` is
+///   stable only to within rounding, spectral radius about $1 - 10^{-15}$, or the solution
+///   is beyond f64's range, as for a strongly non-normal `a`: the residual is then not
+///   finite).
 ///
 /// # Accuracy
 /// The returned residual is below `1e-10`, and for well-conditioned problems near
@@ -78,7 +80,13 @@ pub fn stein(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<SteinSolution, Li
     if symmetric_q {
         dense::symmetrize_in_place(&mut x, n);
     }
-    let residual = residual(&x, &av, &qv, n, &mut ws);
+    // An overflowed X is not verified by its residual: the norms of inf - inf entries came
+    // out as a residual of 0 (X = [[inf, 5e199], ...] was returned as a solution).
+    let residual = if dense::all_finite(&x) {
+        residual(&x, &av, &qv, n, &mut ws)
+    } else {
+        f64::INFINITY
+    };
     if !(residual <= 1e-10) {
         return Err(LinalgError::NoConvergence {
             method: "stein (Smith doubling)",
@@ -308,6 +316,28 @@ fn residual(x: &[f64], a: &[f64], q: &[f64], n: usize, ws: &mut SmithWork) -> f6
 mod tests {
     use super::*;
     use faer::mat;
+
+    /// `NoConvergence` when the solution is beyond f64: `a` has eigenvalues 0.5 but an
+    /// off-diagonal 1e200, so `X` has entries near 1e400 (with `q = I`,
+    /// $x_{11} = 1 + 10^{400} \cdot 16/9 + \dots$); the series overflows and its residual
+    /// is not finite.
+    #[test]
+    fn a_solution_beyond_f64_is_no_convergence() {
+        let a = mat![[0.5, 1e200], [0.0, 0.5]];
+        let q = mat![[1.0, 0.0], [0.0, 1.0]];
+        match stein(a.as_ref(), q.as_ref()) {
+            Err(LinalgError::NoConvergence {
+                method,
+                iterations,
+                residual,
+            }) => {
+                assert!(method.starts_with("stein"), "{method}");
+                assert!(iterations >= 1, "{iterations}");
+                assert!(!residual.is_finite(), "{residual:e}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn scalar_closed_form() {

@@ -21,7 +21,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::gevd::{ComputeEigenvectors, GeneralizedSchurParams, gen_hessenberg, qz_cplx};
-use faer::{Mat, Par, c64};
+use faer::{Accum, Mat, Par, c64};
 
 /// The data of a DARE, column-major (`a`, `q` `n x n`, `b`, `s` `n x m`, `r` `m x m`).
 pub(crate) struct Riccati<'a> {
@@ -125,20 +125,17 @@ pub(crate) fn stabilizing_solution(d: &Riccati<'_>) -> Result<Vec<f64>, Failure>
         }
     }
     crate::dense::symmetrize_in_place(&mut x, n);
-    if x.iter().all(|v| v.is_finite()) {
+    if crate::dense::all_finite(&x) {
         Ok(x)
     } else {
         Err(Failure::SingularBasis)
     }
 }
 
-/// Scales `h` and `j` by one power of two to a largest entry in $[1/2, 2)$; refuses a
-/// non-finite or zero pencil.
+/// Scales `h` and `j` by one power of two to a largest entry in $[2^{-1/2}, 2^{1/2})$;
+/// refuses a non-finite or zero pencil (the data are finite; the balancing may overflow).
 fn scale_to_unit(h: &mut [f64], j: &mut [f64]) -> Result<(), Failure> {
-    let top = h
-        .iter()
-        .chain(j.iter())
-        .fold(0.0_f64, |t, v| t.max(v.abs()));
+    let top = crate::dense::max_abs(h).max(crate::dense::max_abs(j));
     if !(top.is_finite() && top > 0.0) {
         return Err(Failure::Decomposition);
     }
@@ -321,6 +318,7 @@ impl Schur {
                 sp,
                 stack,
             );
+            crate::dense::end_faer_simd();
             if !(0..size).all(|k| s[(k, k)].is_finite() && t[(k, k)].is_finite()) {
                 return Err(Failure::Decomposition);
             }
@@ -408,9 +406,10 @@ impl Schur {
             self.q[(r, k)] = a * w1 + b * w2;
             self.q[(r, k + 1)] = b * w1.conj() - a * w2.conj();
         }
-        // What is left below the diagonal is the swap's error: it must be at rounding
-        // level relative to the blocks.
-        let tol = 1e3 * f64::EPSILON;
+        // What is left below the diagonal is the swap's error: at most 20 eps of the
+        // blocks (ztgex2's weak stability test; 1e3 eps gave the same answers on the
+        // mixed-mode sweep's seeds 23 and 1).
+        let tol = 20.0 * f64::EPSILON;
         if !(self.s[(k + 1, k)].norm() <= tol * ns && self.t[(k + 1, k)].norm() <= tol * nt) {
             return Err(Failure::Decomposition);
         }
@@ -423,8 +422,29 @@ impl Schur {
     /// small multiple of rounding in norm.
     fn reproduces(&self, h: &[f64], j: &[f64]) -> bool {
         let size = self.s.nrows();
-        let check = |m: &Mat<c64>, want: &[f64]| {
-            let prod = &self.q * m * self.z.adjoint();
+        let mut qm = Mat::<c64>::zeros(size, size);
+        let mut prod = Mat::<c64>::zeros(size, size);
+        let one = c64::new(1.0, 0.0);
+        let mut check = |m: &Mat<c64>, want: &[f64]| {
+            // faer's products with the parallelism named (its operators read the global
+            // setting), then the plain loops' register state restored.
+            faer::linalg::matmul::matmul(
+                qm.as_mut(),
+                Accum::Replace,
+                self.q.as_ref(),
+                m.as_ref(),
+                one,
+                Par::Seq,
+            );
+            faer::linalg::matmul::matmul(
+                prod.as_mut(),
+                Accum::Replace,
+                qm.as_ref(),
+                self.z.adjoint(),
+                one,
+                Par::Seq,
+            );
+            crate::dense::end_faer_simd();
             let (mut err, mut scale) = (0.0_f64, 0.0_f64);
             for c in 0..size {
                 for r in 0..size {
@@ -445,9 +465,9 @@ fn unit(a: c64, b: c64) -> Option<(c64, c64)> {
     (norm > 0.0 && norm.is_finite()).then(|| (a / norm, b / norm))
 }
 
-/// $A^{-1} B$ by Gaussian elimination with partial pivoting, or `None` when a pivot is
-/// below rounding relative to $A$ (reciprocal condition under $\varepsilon$, as SciPy's
-/// test).
+/// $A^{-1} B$ by Gaussian elimination with partial pivoting, or `None` when a pivot is at
+/// most $\varepsilon$ times $A$'s largest entry (singular to working precision; a cruder
+/// test than SciPy's reciprocal condition of the triangular factor).
 fn solve_complex(mut a: Mat<c64>, mut b: Mat<c64>) -> Option<Mat<c64>> {
     let n = a.nrows();
     let nrhs = b.ncols();

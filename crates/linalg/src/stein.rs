@@ -80,13 +80,9 @@ pub fn stein(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<SteinSolution, Li
     if symmetric_q {
         dense::symmetrize_in_place(&mut x, n);
     }
-    // An overflowed X is not verified by its residual: the norms of inf - inf entries came
-    // out as a residual of 0 (X = [[inf, 5e199], ...] was returned as a solution).
-    let residual = if dense::all_finite(&x) {
-        residual(&x, &av, &qv, n, &mut ws)
-    } else {
-        f64::INFINITY
-    };
+    // An overflowed X has a NaN residual (`dense::norm_fro` of NaN entries is NaN; it was
+    // 0 once, and X = [[inf, 5e199], ...] came back as a solution).
+    let residual = residual(&x, &av, &qv, n, &mut ws);
     if !(residual <= 1e-10) {
         return Err(LinalgError::NoConvergence {
             method: "stein (Smith doubling)",

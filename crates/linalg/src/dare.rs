@@ -344,6 +344,9 @@ pub fn dare(
 ///   Newton step) that the earlier solves into `out` did not take.
 /// - Above order 160 the closed-loop eigenvalues come from faer, whose buffers (scratch,
 ///   real and imaginary parts) the workspace keeps too.
+/// - The generalized Schur fallback (see [`dare`]'s algorithm), which runs only when the
+///   doubling fails, allocates its pencil and Schur form afresh on every call that
+///   reaches it.
 ///
 /// # Errors
 /// Those of [`dare`]. On error `out` keeps its storage, but its eigenvalue vector may have

@@ -116,8 +116,9 @@ pub enum DareMethod {
     /// Structure-preserving doubling, then Newton defect-correction steps.
     DoublingWithNewtonRefinement,
     /// The ordered complex generalized Schur (QZ) form of the extended symplectic pencil,
-    /// as SciPy and SLICOT SB02OD solve: the fallback when the doubling fails in rounding
-    /// (see [`dare`]'s algorithm).
+    /// as SciPy and SLICOT SB02OD solve: the fallback when the doubling fails in rounding,
+    /// or the second opinion that replaced a doubling answer far above rounding (see
+    /// [`dare`]'s algorithm).
     GeneralizedSchur,
     /// The generalized Schur form, then Newton defect-correction steps.
     GeneralizedSchurWithNewtonRefinement,
@@ -288,7 +289,11 @@ pub struct DareCondition {
 /// the doubling, and runs only on problems the doubling fails: where $G H$ cancels from
 /// far larger entries (on the
 /// mixed-mode sweep of `tests/dare_mixed_modes.rs`, 98 of 900 problems were solved only
-/// this way, every problem SciPy solved to $10^{-12}$ among them).
+/// this way, every problem SciPy solved to $10^{-12}$ among them). It also gives a
+/// second opinion on a verified doubling answer whose relative residual is above
+/// $10^{-12}$ (rounding-level answers are near $10^{-16}$): its answer, verified the same
+/// way, is returned instead when its residual is smaller (on that sweep, answers with
+/// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better).
 ///
 /// # Memory
 /// Orders up to 8 work on the stack and allocate only the three results. Above, the
@@ -321,7 +326,12 @@ pub fn dare(
 ) -> Result<DareSolution, LinalgError> {
     params.check()?;
     // Orders up to 8: the same algorithm on stack arrays; `None` falls through to here.
-    if let Some(solution) = crate::small::dare::dare(a, b, q, r, s, params) {
+    if let Some(mut solution) = crate::small::dare::dare(a, b, q, r, s, params) {
+        if solution.residual > SECOND_OPINION_ABOVE {
+            small_second_opinion(a, b, q, r, s, params, &mut solution);
+            // `dare` returns solutions without buffers.
+            solution.workspace = DareWorkspace::default();
+        }
         return Ok(solution);
     }
     general(a, b, q, r, s, params)
@@ -344,9 +354,10 @@ pub fn dare(
 ///   Newton step) that the earlier solves into `out` did not take.
 /// - Above order 160 the closed-loop eigenvalues come from faer, whose buffers (scratch,
 ///   real and imaginary parts) the workspace keeps too.
-/// - The generalized Schur fallback (see [`dare`]'s algorithm), which runs only when the
-///   doubling fails, allocates its pencil and Schur form afresh on every call that
-///   reaches it.
+/// - The generalized Schur method (see [`dare`]'s algorithm), which runs only when the
+///   doubling fails or its answer's residual is above $10^{-12}$, allocates its pencil
+///   and Schur form afresh on every call that reaches it (and, for the second opinion, a
+///   copy of the doubling's answer).
 ///
 /// # Errors
 /// Those of [`dare`]. On error `out` keeps its storage, but its eigenvalue vector may have
@@ -379,6 +390,9 @@ pub fn dare_into(
 ) -> Result<(), LinalgError> {
     params.check()?;
     if crate::small::dare::solve_into(a, b, q, r, s, params, out).is_some() {
+        if out.residual > SECOND_OPINION_ABOVE {
+            small_second_opinion(a, b, q, r, s, params, out);
+        }
         return Ok(());
     }
     general_into(a, b, q, r, s, params, out)
@@ -477,11 +491,90 @@ fn general_into(
                 | LinalgError::Singular { .. }
                 | LinalgError::NotPositiveDefinite { .. }),
             ) if !bounded => schur_fallback(p, t, params, w, out).map_err(|_| e),
+            // A verified answer whose residual is well above rounding: the problem may
+            // be ill-conditioned, or the doubling's rounding may have spoilt it; the
+            // generalized Schur candidate decides which.
+            Ok(()) if !bounded && out.residual > SECOND_OPINION_ABOVE => {
+                second_opinion(p, t, params, w, out);
+                Ok(())
+            }
             other => other,
         }
     })();
     out.workspace = storage;
     result
+}
+
+/// Relative residual above which a verified doubling answer gets a second opinion from
+/// the generalized Schur method ([`second_opinion`]), whose answer replaces it when its
+/// residual is smaller.
+///
+/// Rounding-level answers (residuals near $10^{-16}$, up to about $10^{-14}$ at order
+/// 400) never pay for it. On the mixed-mode sweep of `tests/dare_mixed_modes.rs` (seeds
+/// 1, 2, 3 and 23, 900 problems each), 18 answers improved and none got worse with this
+/// threshold: 2 more per seed to $10^{-12}$ relative error against the closed form, the
+/// largest gains from $5 \cdot 10^{-3}$ to $3 \cdot 10^{-15}$ (seed 23, trial 796, a
+/// doubling answer of residual $1.2 \cdot 10^{-10}$) and from $4 \cdot 10^{-4}$ to
+/// $10^{-11}$. At $10^{-13}$ and $10^{-14}$ a few more improved, but one answer went
+/// from $2 \cdot 10^{-16}$ to $2.5 \cdot 10^{-13}$ (seed 2, trial 313: the smaller
+/// residual is not always the smaller error), and such thresholds are within reach of
+/// the rounding of large well-conditioned problems, where a QZ of order $2n + m$ costs
+/// many doubling solves.
+const SECOND_OPINION_ABOVE: f64 = 1e-12;
+
+/// For a verified doubling answer in `out` whose residual is above
+/// [`SECOND_OPINION_ABOVE`]: the generalized Schur candidate, refined and verified the
+/// same way, replaces it when its residual is smaller; otherwise (or when that method
+/// fails) `out` is restored to the doubling's answer.
+fn second_opinion(
+    p: &Problem,
+    t: &Transformed,
+    params: &DareParams,
+    w: &mut Work,
+    out: &mut DareSolution,
+) {
+    let kept = (
+        out.x.clone(),
+        out.k.clone(),
+        out.closed_loop_eigenvalues.clone(),
+        out.residual,
+        out.info,
+    );
+    let better = schur_fallback(p, t, params, w, out).is_ok() && out.residual < kept.3;
+    if !better {
+        (
+            out.x,
+            out.k,
+            out.closed_loop_eigenvalues,
+            out.residual,
+            out.info,
+        ) = kept;
+    }
+}
+
+/// [`second_opinion`] on the fixed-size path's answer in `out`, with the general path's
+/// buffers kept in `out.workspace`.
+fn small_second_opinion(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    params: &DareParams,
+    out: &mut DareSolution,
+) {
+    let mut storage = std::mem::take(&mut out.workspace);
+    let cell = storage.0.get_or_insert_with(Box::default);
+    let GeneralStorage {
+        problem: p,
+        transformed: t,
+        work,
+    } = cell.get_mut().unwrap_or_else(|e| e.into_inner());
+    if p.load(a, b, q, r, s).is_ok() && p.transform_into(t).is_ok() {
+        let w = Work::fit(work, p.n, p.m);
+        second_opinion(p, t, params, w, out);
+    }
+    out.workspace = storage;
 }
 
 /// The generalized Schur (QZ) candidate of [`crate::qz`] from the original data, into

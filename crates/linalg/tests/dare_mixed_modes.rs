@@ -13,7 +13,7 @@
 //! return an X whose error its condition report does not cover.
 
 use faer::Mat;
-use lqg_linalg::{DareParams, LinalgError, Obstruction, dare, dare_condition};
+use lqg_linalg::{DareMethod, DareParams, LinalgError, Obstruction, dare, dare_condition};
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -62,42 +62,72 @@ const SCIPY_SOLVED: [usize; 175] = [
     804, 807, 810, 816, 819, 825, 834, 840, 843, 846, 852, 853, 855, 867, 870, 876, 877, 888, 894,
 ];
 
-#[test]
-fn mixed_modes_are_solved_or_refused_without_false_claims() {
+/// One problem of the sweep: (a, b, q, r) and the closed-form X, drawn from `rng`
+/// (trial `trial` of seed 23 is the `trial`-th draw from a generator seeded with 23).
+struct Problem {
+    n: usize,
+    a: Mat<f64>,
+    b: Mat<f64>,
+    q: Mat<f64>,
+    r: Mat<f64>,
+    want: Mat<f64>,
+}
+
+fn draw(rng: &mut Xoshiro256PlusPlus, trial: usize) -> Problem {
     const A: [f64; 7] = [1e-8, 0.5, 0.99, 1.01, 2.0, 1e3, -3.0];
     const B: [f64; 3] = [1e-4, 1.0, 1e4];
     const QR: [f64; 3] = [1e-8, 1.0, 1e8];
+    let n = [2, 6, 12][trial % 3];
+    let mut pick = |v: &[f64]| v[rng.random_range(0..v.len())];
+    let modes: Vec<[f64; 4]> = (0..n)
+        .map(|_| [pick(&A), pick(&B), pick(&QR), pick(&QR)])
+        .collect();
+    let v: Vec<f64> = (0..n).map(|_| rng.sample(StandardNormal)).collect();
+    let vv: f64 = v.iter().map(|x| x * x).sum();
+    let u = Mat::from_fn(n, n, |i, j| {
+        f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+    });
+    let diag = |k: usize| Mat::from_fn(n, n, |i, j| if i == j { modes[i][k] } else { 0.0 });
+    let a = &u * diag(0) * u.transpose();
+    let b = &u * diag(1);
+    let q = &u * diag(2) * u.transpose();
+    let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+    let r = diag(3);
+    let x = Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            let [a, b, q, r] = modes[i];
+            root(a, b, q, r)
+        } else {
+            0.0
+        }
+    });
+    let want = &u * x * u.transpose();
+    Problem {
+        n,
+        a,
+        b,
+        q,
+        r,
+        want,
+    }
+}
+
+#[test]
+fn mixed_modes_are_solved_or_refused_without_false_claims() {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
     let params = DareParams::default();
     let (mut solved, mut answered) = (0, 0);
     let mut failures = Vec::new();
     let trials = 900;
     for trial in 0..trials {
-        let n = [2, 6, 12][trial % 3];
-        let mut pick = |v: &[f64]| v[rng.random_range(0..v.len())];
-        let modes: Vec<[f64; 4]> = (0..n)
-            .map(|_| [pick(&A), pick(&B), pick(&QR), pick(&QR)])
-            .collect();
-        let v: Vec<f64> = (0..n).map(|_| rng.sample(StandardNormal)).collect();
-        let vv: f64 = v.iter().map(|x| x * x).sum();
-        let u = Mat::from_fn(n, n, |i, j| {
-            f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
-        });
-        let diag = |k: usize| Mat::from_fn(n, n, |i, j| if i == j { modes[i][k] } else { 0.0 });
-        let a = &u * diag(0) * u.transpose();
-        let b = &u * diag(1);
-        let q = &u * diag(2) * u.transpose();
-        let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
-        let r = diag(3);
-        let x = Mat::from_fn(n, n, |i, j| {
-            if i == j {
-                let [a, b, q, r] = modes[i];
-                root(a, b, q, r)
-            } else {
-                0.0
-            }
-        });
-        let want = &u * x * u.transpose();
+        let Problem {
+            n,
+            a,
+            b,
+            q,
+            r,
+            want,
+        } = draw(&mut rng, trial);
         match dare(
             a.as_ref(),
             b.as_ref(),
@@ -147,11 +177,52 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 473 of the sweep's
-    // 900 problems (415 before the generalized Schur fallback; SciPy 175); on this seed
-    // it must stay at half or above.
+    // A regression floor, not a target: the solver reached 1e-12 on 475 of the sweep's
+    // 900 problems (415 before the generalized Schur fallback, 473 before its second
+    // opinion on answers far above rounding; SciPy 175); on this seed it must stay at
+    // half or above.
     assert!(
         solved * 2 >= trials,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
     );
+}
+
+/// Answers the doubling verified with a residual far above rounding (1e-10 and more) but
+/// an error of 1e-5 to 5e-3: the generalized Schur method's second opinion, which has the
+/// smaller residual here, replaces them. The errors of the doubling's answers (before the
+/// second opinion) and of SciPy 1.17.1's on the same matrices, against the closed form:
+/// trial 112: 1.8e-5; trial 727: 3.8e-4 (SciPy 9.6e-8); trial 796: 5.1e-3 (SciPy 1.4e-12).
+#[test]
+fn answers_far_above_rounding_get_a_second_opinion() {
+    let bound = [(112, 1e-11), (727, 1e-10), (796, 1e-13)];
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    for trial in 0..=796 {
+        let p = draw(&mut rng, trial);
+        let Some(&(_, tol)) = bound.iter().find(|(t, _)| *t == trial) else {
+            continue;
+        };
+        let (a, b, q, r) = (p.a.as_ref(), p.b.as_ref(), p.q.as_ref(), p.r.as_ref());
+        let sol = dare(a, b, q, r, None, &DareParams::default()).unwrap();
+        let err = (&sol.x - &p.want).norm_l2() / p.want.norm_l2();
+        assert!(err <= tol, "trial {trial} (n {}): error {err:e}", p.n);
+        assert!(
+            matches!(
+                sol.info.method,
+                DareMethod::GeneralizedSchur | DareMethod::GeneralizedSchurWithNewtonRefinement
+            ),
+            "trial {trial}: {:?}",
+            sol.info
+        );
+        assert!(
+            sol.residual <= 1e-12,
+            "trial {trial}: residual {:e}",
+            sol.residual
+        );
+        // `dare_into` takes the same decision (the fixed-size path's answer, then the
+        // general path's second opinion, for these orders 6 and 12).
+        let mut out = lqg_linalg::DareSolution::default();
+        lqg_linalg::dare_into(a, b, q, r, None, &DareParams::default(), &mut out).unwrap();
+        assert_eq!(out.x, sol.x, "trial {trial}");
+        assert_eq!(out.info, sol.info, "trial {trial}");
+    }
 }

@@ -26,7 +26,9 @@ pub struct DareParams {
     /// arithmetic (and SciPy, SLICOT) can lose digits; default `8`. It costs about
     /// $20 n^3$ flops a residual: at $n = 32$ it made the solve about three times slower
     /// than SLICOT SB02OD (`docs/performance.md`), so above order 8 it is opt-in; raise it
-    /// to ask for the extra accuracy at any order.
+    /// to ask for the extra accuracy at any order. (The generalized Schur candidate, see
+    /// [`dare`]'s algorithm, is first refined in compensated arithmetic at any order: its
+    /// QZ costs far more.)
     pub compensated_up_to: usize,
     /// The same threshold for orders above `compensated_up_to`, where the residual is
     /// evaluated in plain
@@ -293,7 +295,12 @@ pub struct DareCondition {
 /// second opinion on a verified doubling answer whose relative residual is above
 /// $10^{-12}$ (rounding-level answers are near $10^{-16}$): its answer, verified the same
 /// way, is returned instead when its residual is smaller (on that sweep, answers with
-/// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better).
+/// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better). The
+/// candidate's Newton refinement evaluates the residual in compensated arithmetic at any
+/// order (then, if that answer fails verification, in plain arithmetic): on badly scaled
+/// data the plain residual's rounding stopped the refinement early (on that sweep, 43 more
+/// of its 900 problems reached $10^{-12}$ with it, errors of $10^{-6}$ to $10^{-3}$ became
+/// $10^{-13}$ and better where SciPy's are near $10^{-8}$).
 ///
 /// # Memory
 /// Orders up to 8 work on the stack and allocate only the three results. Above, the
@@ -600,15 +607,25 @@ fn schur_fallback(
         iterations: 0,
         residual: f64::NAN,
     })?;
-    refill(&mut w.x, &x);
-    let d = Doubled {
+    let candidate = |compensated| Doubled {
         iterations: 0,
         low_rank_steps: 0,
         scaling: 1.0,
         exhausted: false,
         schur: true,
+        compensated,
     };
-    finish(p, t, d, params, w, out)
+    // First refined with the compensated residual at any order: the plain residual's
+    // rounding, amplified by badly scaled data, stops the Newton steps short of what the
+    // candidate allows, and the QZ costs far more than such residual evaluations. Where
+    // that answer fails verification (on the mixed-mode sweep: a few whose refined X
+    // left r + b'xb indefinite in plain arithmetic), the plain refinement's.
+    refill(&mut w.x, &x);
+    if p.n > params.compensated_up_to && finish(p, t, candidate(true), params, w, out).is_ok() {
+        return Ok(());
+    }
+    refill(&mut w.x, &x);
+    finish(p, t, candidate(false), params, w, out)
 }
 
 /// The buffers of the general path, kept in a [`DareWorkspace`].
@@ -1203,6 +1220,8 @@ struct Doubled {
     exhausted: bool,
     /// The iterate is the generalized Schur fallback's, not the doubling's.
     schur: bool,
+    /// Refine with the compensated residual whatever the order (see [`schur_fallback`]).
+    compensated: bool,
 }
 
 /// Structure-preserving doubling on the transformed problem; `X = c H_inf`.
@@ -1393,6 +1412,7 @@ fn doubling(
         scaling: c,
         exhausted,
         schur: false,
+        compensated: false,
     })
 }
 
@@ -1841,7 +1861,7 @@ fn finish(
     out: &mut DareSolution,
 ) -> Result<(), LinalgError> {
     let n = p.n;
-    let compensated = n <= params.compensated_up_to;
+    let compensated = n <= params.compensated_up_to || d.compensated;
     let mut x = std::mem::take(&mut w.x);
     let mut candidate = std::mem::take(&mut w.candidate);
     let refined = refine(p, &mut x, &mut candidate, params, w, compensated);

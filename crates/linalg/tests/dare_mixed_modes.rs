@@ -177,26 +177,40 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 475 of the sweep's
+    // A regression floor, not a target: the solver reached 1e-12 on 518 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
-    // opinion on answers far above rounding; SciPy 175); on this seed it must stay at
-    // half or above.
+    // opinion on answers far above rounding, 475 before the compensated refinement of
+    // its candidates at every order; SciPy 175); on this seed it must stay at 500 or
+    // above.
     assert!(
-        solved * 2 >= trials,
+        solved >= 500,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
     );
 }
 
-/// Answers the doubling verified with a residual far above rounding (1e-10 and more) but
-/// an error of 1e-5 to 5e-3: the generalized Schur method's second opinion, which has the
-/// smaller residual here, replaces them. The errors of the doubling's answers (before the
-/// second opinion) and of SciPy 1.17.1's on the same matrices, against the closed form:
-/// trial 112: 1.8e-5; trial 727: 3.8e-4 (SciPy 9.6e-8); trial 796: 5.1e-3 (SciPy 1.4e-12).
+/// Problems where the generalized Schur candidate, refined in compensated arithmetic,
+/// gives the answer, with the errors before (against the closed form) and SciPy 1.17.1's
+/// on the same matrices:
+/// - order 6, answers the doubling verified with a residual far above rounding (1e-10 and
+///   more): the second opinion replaces them. Trial 112: 1.8e-5; trial 727: 3.8e-4 (SciPy
+///   9.6e-8); trial 796: 5.1e-3 (SciPy 1.4e-12).
+/// - order 12, where the doubling failed and the candidate's refinement in plain
+///   arithmetic stopped early: trial 29: 9.1e-7 (SciPy 1.5e-8); trial 104: 5.6e-6 (SciPy
+///   1.1e-8); trial 197: 1.6e-5 (SciPy 4.0e-8); trial 269: 4.4e-4, a doubling answer
+///   (SciPy 3.9e-7).
 #[test]
-fn answers_far_above_rounding_get_a_second_opinion() {
-    let bound = [(112, 1e-11), (727, 1e-10), (796, 1e-13)];
+fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
+    let bound = [
+        (29, 1e-12),
+        (104, 1e-12),
+        (112, 1e-11),
+        (197, 1e-12),
+        (269, 1e-12),
+        (727, 1e-10),
+        (796, 1e-13),
+    ];
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
-    for trial in 0..=796 {
+    for trial in 0..=bound[bound.len() - 1].0 {
         let p = draw(&mut rng, trial);
         let Some(&(_, tol)) = bound.iter().find(|(t, _)| *t == trial) else {
             continue;
@@ -218,8 +232,7 @@ fn answers_far_above_rounding_get_a_second_opinion() {
             "trial {trial}: residual {:e}",
             sol.residual
         );
-        // `dare_into` takes the same decision (the fixed-size path's answer, then the
-        // general path's second opinion, for these orders 6 and 12).
+        // `dare_into` takes the same decisions.
         let mut out = lqg_linalg::DareSolution::default();
         lqg_linalg::dare_into(a, b, q, r, None, &DareParams::default(), &mut out).unwrap();
         assert_eq!(out.x, sol.x, "trial {trial}");

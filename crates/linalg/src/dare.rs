@@ -471,15 +471,7 @@ fn general_into(
     params: &DareParams,
     out: &mut DareSolution,
 ) -> Result<(), LinalgError> {
-    let mut storage = std::mem::take(&mut out.workspace);
-    let cell = storage.0.get_or_insert_with(Box::default);
-    // Never locked (the workspace is reached only through `&mut`): no poisoning.
-    let GeneralStorage {
-        problem: p,
-        transformed: t,
-        work,
-    } = cell.get_mut().unwrap_or_else(|e| e.into_inner());
-    let result = (|| {
+    with_general_storage(out, |p, t, work, out| {
         p.load(a, b, q, r, s)?;
         p.transform_into(t)?;
         let w = Work::fit(work, p.n, p.m);
@@ -498,16 +490,33 @@ fn general_into(
                 | LinalgError::Singular { .. }
                 | LinalgError::NotPositiveDefinite { .. }),
             ) if !bounded => schur_fallback(p, t, params, w, out).map_err(|_| e),
-            // A verified answer whose residual is well above rounding: the problem may
-            // be ill-conditioned, or the doubling's rounding may have spoilt it; the
-            // generalized Schur candidate decides which.
+            // A verified answer whose residual is far above rounding (the doubling's
+            // rounding may have spoilt it): the generalized Schur candidate replaces it
+            // when its residual is smaller.
             Ok(()) if !bounded && out.residual > SECOND_OPINION_ABOVE => {
                 second_opinion(p, t, params, w, out);
                 Ok(())
             }
             other => other,
         }
-    })();
+    })
+}
+
+/// Runs `f` on the general path's buffers (problem, transformed problem, work) kept in
+/// `out.workspace`, created on first use, and on `out`.
+fn with_general_storage<R>(
+    out: &mut DareSolution,
+    f: impl FnOnce(&mut Problem, &mut Transformed, &mut Option<Work>, &mut DareSolution) -> R,
+) -> R {
+    let mut storage = std::mem::take(&mut out.workspace);
+    let cell = storage.0.get_or_insert_with(Box::default);
+    // Never locked (the workspace is reached only through `&mut`): no poisoning.
+    let GeneralStorage {
+        problem,
+        transformed,
+        work,
+    } = cell.get_mut().unwrap_or_else(|e| e.into_inner());
+    let result = f(problem, transformed, work, out);
     out.workspace = storage;
     result
 }
@@ -570,18 +579,12 @@ fn small_second_opinion(
     params: &DareParams,
     out: &mut DareSolution,
 ) {
-    let mut storage = std::mem::take(&mut out.workspace);
-    let cell = storage.0.get_or_insert_with(Box::default);
-    let GeneralStorage {
-        problem: p,
-        transformed: t,
-        work,
-    } = cell.get_mut().unwrap_or_else(|e| e.into_inner());
-    if p.load(a, b, q, r, s).is_ok() && p.transform_into(t).is_ok() {
-        let w = Work::fit(work, p.n, p.m);
-        second_opinion(p, t, params, w, out);
-    }
-    out.workspace = storage;
+    with_general_storage(out, |p, t, work, out| {
+        if p.load(a, b, q, r, s).is_ok() && p.transform_into(t).is_ok() {
+            let w = Work::fit(work, p.n, p.m);
+            second_opinion(p, t, params, w, out);
+        }
+    });
 }
 
 /// The generalized Schur (QZ) candidate of [`crate::qz`] from the original data, into

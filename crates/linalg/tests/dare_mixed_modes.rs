@@ -177,11 +177,11 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 518 of the sweep's
+    // A regression floor, not a target: the solver reached 1e-12 on 522 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
     // opinion on answers far above rounding, 475 before the compensated refinement of
-    // its candidates at every order; SciPy 175); on this seed it must stay at 500 or
-    // above.
+    // its candidates at every order, 518 before the fallback after a doubling that used
+    // its 100 default steps; SciPy 175); on this seed it must stay at 500 or above.
     assert!(
         solved >= 500,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
@@ -198,6 +198,9 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 ///   arithmetic stopped early: trial 29: 9.1e-7 (SciPy 1.5e-8); trial 104: 5.6e-6 (SciPy
 ///   1.1e-8); trial 197: 1.6e-5 (SciPy 4.0e-8); trial 269: 4.4e-4, a doubling answer
 ///   (SciPy 3.9e-7).
+/// - refused after a doubling that ran all its default 100 steps without converging
+///   (then taken for the caller's bound on the work, with no fallback): trials 544, 677
+///   (SciPy 8.7e-8) and 734 (SciPy 5.2e-9).
 #[test]
 fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
     let bound = [
@@ -206,7 +209,10 @@ fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
         (112, 1e-11),
         (197, 1e-12),
         (269, 1e-12),
+        (544, 1e-12),
+        (677, 1e-12),
         (727, 1e-10),
+        (734, 1e-12),
         (796, 1e-13),
     ];
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
@@ -216,7 +222,8 @@ fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
             continue;
         };
         let (a, b, q, r) = (p.a.as_ref(), p.b.as_ref(), p.q.as_ref(), p.r.as_ref());
-        let sol = dare(a, b, q, r, None, &DareParams::default()).unwrap();
+        let sol = dare(a, b, q, r, None, &DareParams::default())
+            .unwrap_or_else(|e| panic!("trial {trial} (n {}): {e}", p.n));
         let err = (&sol.x - &p.want).norm_l2() / p.want.norm_l2();
         assert!(err <= tol, "trial {trial} (n {}): error {err:e}", p.n);
         assert!(

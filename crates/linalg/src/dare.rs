@@ -634,13 +634,25 @@ fn schur_fallback(
     // rounding, amplified by badly scaled data, stops the Newton steps short of what the
     // candidate allows, and the QZ costs far more than such residual evaluations. Where
     // that answer fails verification (on the mixed-mode sweep: a few whose refined X
-    // left r + b'xb indefinite in plain arithmetic), the plain refinement's.
+    // left r + b'xb indefinite in plain arithmetic), the plain refinement's; where that
+    // fails too, the candidate's own.
     refill(&mut w.x, &x);
     if p.n > params.compensated_up_to && finish(p, t, candidate(true), params, w, out).is_ok() {
         return Ok(());
     }
     refill(&mut w.x, &x);
-    finish(p, t, candidate(false), params, w, out)
+    if finish(p, t, candidate(false), params, w, out).is_ok() {
+        return Ok(());
+    }
+    // And unrefined: on four of the sweep's 3600 problems (seeds 1, 2, 3, 23) both
+    // refinements lowered the residual into an X that failed verification, where the
+    // candidate itself verifies (seed 1, trial 247: error 3.7e-12, SciPy 1.1e-13).
+    refill(&mut w.x, &x);
+    let unrefined = DareParams {
+        max_refinement_steps: 0,
+        ..*params
+    };
+    finish(p, t, candidate(false), &unrefined, w, out)
 }
 
 /// The buffers of the general path, kept in a [`DareWorkspace`].

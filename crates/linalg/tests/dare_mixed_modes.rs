@@ -201,48 +201,62 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 /// - refused after a doubling that ran all its default 100 steps without converging
 ///   (then taken for the caller's bound on the work, with no fallback): trials 544, 677
 ///   (SciPy 8.7e-8) and 734 (SciPy 5.2e-9).
+/// - refused because both refinements of the candidate ended in an X that failed
+///   verification, where the candidate itself verifies: seed 1, trial 247 (SciPy 1.1e-13).
 #[test]
 fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
-    let bound = [
-        (29, 1e-12),
-        (104, 1e-12),
-        (112, 1e-11),
-        (197, 1e-12),
-        (269, 1e-12),
-        (544, 1e-12),
-        (677, 1e-12),
-        (727, 1e-10),
-        (734, 1e-12),
-        (796, 1e-13),
+    // (seed, trial, bound on the relative error), by seed and trial.
+    let bound: [(u64, usize, f64); 11] = [
+        (1, 247, 1e-11),
+        (23, 29, 1e-12),
+        (23, 104, 1e-12),
+        (23, 112, 1e-11),
+        (23, 197, 1e-12),
+        (23, 269, 1e-12),
+        (23, 544, 1e-12),
+        (23, 677, 1e-12),
+        (23, 727, 1e-10),
+        (23, 734, 1e-12),
+        (23, 796, 1e-13),
     ];
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
-    for trial in 0..=bound[bound.len() - 1].0 {
-        let p = draw(&mut rng, trial);
-        let Some(&(_, tol)) = bound.iter().find(|(t, _)| *t == trial) else {
-            continue;
+    let (mut seed, mut rng, mut next) = (u64::MAX, Xoshiro256PlusPlus::seed_from_u64(0), 0);
+    for (s, trial, tol) in bound {
+        if s != seed {
+            (seed, rng, next) = (s, Xoshiro256PlusPlus::seed_from_u64(s), 0);
+        }
+        let p = loop {
+            let p = draw(&mut rng, next);
+            next += 1;
+            if next > trial {
+                break p;
+            }
         };
         let (a, b, q, r) = (p.a.as_ref(), p.b.as_ref(), p.q.as_ref(), p.r.as_ref());
         let sol = dare(a, b, q, r, None, &DareParams::default())
-            .unwrap_or_else(|e| panic!("trial {trial} (n {}): {e}", p.n));
+            .unwrap_or_else(|e| panic!("seed {seed} trial {trial} (n {}): {e}", p.n));
         let err = (&sol.x - &p.want).norm_l2() / p.want.norm_l2();
-        assert!(err <= tol, "trial {trial} (n {}): error {err:e}", p.n);
+        assert!(
+            err <= tol,
+            "seed {seed} trial {trial} (n {}): error {err:e}",
+            p.n
+        );
         assert!(
             matches!(
                 sol.info.method,
                 DareMethod::GeneralizedSchur | DareMethod::GeneralizedSchurWithNewtonRefinement
             ),
-            "trial {trial}: {:?}",
+            "seed {seed} trial {trial}: {:?}",
             sol.info
         );
         assert!(
             sol.residual <= 1e-12,
-            "trial {trial}: residual {:e}",
+            "seed {seed} trial {trial}: residual {:e}",
             sol.residual
         );
         // `dare_into` takes the same decisions.
         let mut out = lqg_linalg::DareSolution::default();
         lqg_linalg::dare_into(a, b, q, r, None, &DareParams::default(), &mut out).unwrap();
-        assert_eq!(out.x, sol.x, "trial {trial}");
-        assert_eq!(out.info, sol.info, "trial {trial}");
+        assert_eq!(out.x, sol.x, "seed {seed} trial {trial}");
+        assert_eq!(out.info, sol.info, "seed {seed} trial {trial}");
     }
 }

@@ -285,10 +285,10 @@ pub struct DareCondition {
 ///
 /// When the doubling's result fails verification (or the doubling fails: a singular
 /// step, no convergence), the stabilizing deflating subspace of the extended symplectic
-/// pencil (Van Dooren 1981; SciPy's and SLICOT SB02OD's method) gives a second
-/// candidate, refined and verified the same way: the pencil balanced and Cayley
-/// transformed, faer's complex QZ, and our reordering by unitary swaps
-/// ([`DareMethod::GeneralizedSchur`]). A complex QZ of order $2n$ costs far more than
+/// pencil (Van Dooren 1981; SciPy's and SLICOT SB02OD's method) gives two more
+/// candidates, refined and verified the same way, of which the one with the smaller
+/// residual is kept: the pencil balanced, as it is and Cayley transformed, faer's complex
+/// QZ, and our reordering by unitary swaps ([`DareMethod::GeneralizedSchur`]). A complex QZ of order $2n$ costs far more than
 /// the doubling, and runs only on problems the doubling fails: where $G H$ cancels from
 /// far larger entries (on the
 /// mixed-mode sweep of `tests/dare_mixed_modes.rs`, 98 of 900 problems were solved only
@@ -298,7 +298,8 @@ pub struct DareCondition {
 /// way, is returned instead when its residual is smaller (on that sweep, answers with
 /// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better). The
 /// candidate's Newton refinement evaluates the residual in compensated arithmetic at any
-/// order (then, if that answer fails verification, in plain arithmetic): on badly scaled
+/// order (then, if that answer fails verification, in plain arithmetic, and then the
+/// candidate is verified unrefined): on badly scaled
 /// data the plain residual's rounding stopped the refinement early (on that sweep, 43 more
 /// of its 900 problems reached $10^{-12}$ with it, errors of $10^{-6}$ to $10^{-3}$ became
 /// $10^{-13}$ and better where SciPy's are near $10^{-8}$).
@@ -537,10 +538,11 @@ const DOUBLING_STEPS_ENOUGH: usize = 60;
 /// the generalized Schur method ([`second_opinion`]), whose answer replaces it when its
 /// residual is smaller.
 ///
-/// Rounding-level answers (residuals near $10^{-16}$, up to about $10^{-14}$ at order
-/// 400) never pay for it. On the mixed-mode sweep of `tests/dare_mixed_modes.rs` (seeds
-/// 1, 2, 3 and 23, 900 problems each), 18 answers improved and none got worse with this
-/// threshold: 2 more per seed to $10^{-12}$ relative error against the closed form, the
+/// Rounding-level answers never pay for it: residuals near $10^{-16}$, at most
+/// $2.3 \cdot 10^{-15}$ on the benchmark problems of orders 4 to 400 (`dare/random_n*`).
+/// On the mixed-mode sweep of `tests/dare_mixed_modes.rs` (seeds 1, 2, 3 and 23, 900
+/// problems each; measured when the second opinion was added), 18 answers improved and
+/// none got worse with this threshold: 2 more per seed to $10^{-12}$ relative error against the closed form, the
 /// largest gains from $5 \cdot 10^{-3}$ to $3 \cdot 10^{-15}$ (seed 23, trial 796, a
 /// doubling answer of residual $1.2 \cdot 10^{-10}$) and from $4 \cdot 10^{-4}$ to
 /// $10^{-11}$. At $10^{-13}$ and $10^{-14}$ a few more improved, but one answer went
@@ -561,22 +563,10 @@ fn second_opinion(
     w: &mut Work,
     out: &mut DareSolution,
 ) {
-    let kept = (
-        out.x.clone(),
-        out.k.clone(),
-        out.closed_loop_eigenvalues.clone(),
-        out.residual,
-        out.info,
-    );
+    let kept = keep(out);
     let better = schur_fallback(p, t, params, w, out).is_ok() && out.residual < kept.3;
     if !better {
-        (
-            out.x,
-            out.k,
-            out.closed_loop_eigenvalues,
-            out.residual,
-            out.info,
-        ) = kept;
+        restore(out, kept);
     }
 }
 
@@ -617,11 +607,75 @@ fn schur_fallback(
         r: &p.r,
         s: p.s.as_deref(),
     };
-    let x = crate::qz::stabilizing_solution(&data).map_err(|f| LinalgError::NoConvergence {
-        method: f.method(),
-        iterations: 0,
-        residual: f64::NAN,
-    })?;
+    let candidates =
+        crate::qz::stabilizing_solution(&data).map_err(|f| LinalgError::NoConvergence {
+            method: f.method(),
+            iterations: 0,
+            residual: f64::NAN,
+        })?;
+    // Both candidates (from the pencil directly and Cayley transformed) through the
+    // verification; the one with the smaller residual is kept.
+    let mut kept: Option<Kept> = None;
+    let mut failure = None;
+    for x in candidates {
+        let x = match x {
+            Ok(x) => x,
+            Err(f) => {
+                failure.get_or_insert(f);
+                continue;
+            }
+        };
+        if verify_candidate(p, t, params, w, out, &x).is_ok()
+            && kept.as_ref().is_none_or(|k| out.residual < k.3)
+        {
+            kept = Some(keep(out));
+        }
+    }
+    match kept {
+        Some(k) => {
+            restore(out, k);
+            Ok(())
+        }
+        None => Err(LinalgError::NoConvergence {
+            method: failure.map_or("dare (generalized schur)", |f| f.method()),
+            iterations: 0,
+            residual: f64::NAN,
+        }),
+    }
+}
+
+/// A solution's value: X, K, closed-loop eigenvalues, residual and what the solver did.
+type Kept = (Mat<f64>, Mat<f64>, Vec<c64>, f64, DareInfo);
+
+fn keep(out: &DareSolution) -> Kept {
+    (
+        out.x.clone(),
+        out.k.clone(),
+        out.closed_loop_eigenvalues.clone(),
+        out.residual,
+        out.info,
+    )
+}
+
+fn restore(out: &mut DareSolution, kept: Kept) {
+    (
+        out.x,
+        out.k,
+        out.closed_loop_eigenvalues,
+        out.residual,
+        out.info,
+    ) = kept;
+}
+
+/// One generalized Schur candidate `x`, refined and verified by [`finish`] into `out`.
+fn verify_candidate(
+    p: &Problem,
+    t: &Transformed,
+    params: &DareParams,
+    w: &mut Work,
+    out: &mut DareSolution,
+    x: &[f64],
+) -> Result<(), LinalgError> {
     let candidate = |compensated| Doubled {
         iterations: 0,
         low_rank_steps: 0,
@@ -636,18 +690,18 @@ fn schur_fallback(
     // that answer fails verification (on the mixed-mode sweep: a few whose refined X
     // left r + b'xb indefinite in plain arithmetic), the plain refinement's; where that
     // fails too, the candidate's own.
-    refill(&mut w.x, &x);
+    refill(&mut w.x, x);
     if p.n > params.compensated_up_to && finish(p, t, candidate(true), params, w, out).is_ok() {
         return Ok(());
     }
-    refill(&mut w.x, &x);
+    refill(&mut w.x, x);
     if finish(p, t, candidate(false), params, w, out).is_ok() {
         return Ok(());
     }
     // And unrefined: on four of the sweep's 3600 problems (seeds 1, 2, 3, 23) both
     // refinements lowered the residual into an X that failed verification, where the
     // candidate itself verifies (seed 1, trial 247: error 3.7e-12, SciPy 1.1e-13).
-    refill(&mut w.x, &x);
+    refill(&mut w.x, x);
     let unrefined = DareParams {
         max_refinement_steps: 0,
         ..*params

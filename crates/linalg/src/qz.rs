@@ -10,7 +10,8 @@
 //! needs no inverse of $R$ or $A$. It is balanced (a diagonal similarity of the form
 //! $\operatorname{diag}(E, E^{-1}, F)$, which keeps the structure; Benner 1997), its last
 //! $m$ columns are compressed away by an orthogonal transformation from the left, and the
-//! remaining $2n \times 2n$ pencil is brought to complex generalized Schur form
+//! remaining $2n \times 2n$ pencil (and, for a second candidate, its Cayley transform) is
+//! brought to complex generalized Schur form
 //! $Q^H H Z = S$, $Q^H J Z = T$ by faer's QZ. Swaps of adjacent diagonal pairs by unitary
 //! rotations (as LAPACK `ztgex2`) move the $n$ eigenvalues inside the unit circle to the
 //! front; the first $n$ columns of $Z$, $[Z_{1}; Z_{2}]$, then span the stable deflating
@@ -58,9 +59,12 @@ impl Failure {
     }
 }
 
-/// The candidate stabilizing solution ($n \times n$, column-major, symmetrized), or why
-/// there is none.
-pub(crate) fn stabilizing_solution(d: &Riccati<'_>) -> Result<Vec<f64>, Failure> {
+/// The candidate stabilizing solutions ($n \times n$, column-major, symmetrized) from the
+/// pencil and from its Cayley transform, each or why it failed; an error when neither
+/// can be formed (the pencil overflows).
+pub(crate) fn stabilizing_solution(
+    d: &Riccati<'_>,
+) -> Result<[Result<Vec<f64>, Failure>; 2], Failure> {
     let (n, m) = (d.n, d.m);
     let big = 2 * n + m;
     let (mut h, mut j) = pencil(d);
@@ -89,23 +93,52 @@ pub(crate) fn stabilizing_solution(d: &Riccati<'_>) -> Result<Vec<f64>, Failure>
         }
         out
     };
-    // The Cayley transform: (H - J) z = mu (H + J) z, mu = (lambda - 1) / (lambda + 1),
-    // has the same deflating subspaces, the unit circle on the imaginary axis, and no
-    // infinite eigenvalue (lambda = 0 and infinity, from a singular A, become -1 and 1).
-    // faer 0.24's QZ mishandles those: its chase of a zero on T's diagonal rotates rows of
-    // Q, not columns, and on the mixed-mode sweep (tests/dare_mixed_modes.rs) its Schur
-    // forms of pencils with a near-singular T did not reproduce the pencil (169 of 900).
+    // Two candidates: from the pencil itself, and from its Cayley transform
+    // (H - J) z = mu (H + J) z, mu = (lambda - 1) / (lambda + 1), which has the same
+    // deflating subspaces, the unit circle on the imaginary axis, and no infinite
+    // eigenvalue (lambda = 0 and infinity, from a singular A, become -1 and 1). faer 0.24's
+    // QZ mishandles those: its chase of a zero on T's diagonal rotates rows of Q, not
+    // columns, and on the mixed-mode sweep (tests/dare_mixed_modes.rs) its Schur forms of
+    // pencils with a near-singular T did not reproduce the pencil (169 of 900). The
+    // transform's rounding costs digits elsewhere (seed 23, trial 314: 2.7e-4 against
+    // 2.2e-6 directly), so `crate::dare` verifies both and keeps the smaller residual.
     // Scaled again after the balancing; entries below 2^-110 of the largest go to zero: a
     // perturbation 1e17 times below the QZ's own backward error, which keeps subnormal
     // numbers (a hundred times slower) out of the iteration.
     let (mut h2, mut j2) = (take(&h1), take(&j1));
     scale_to_unit(&mut h2, &mut j2)?;
+    Ok([
+        candidate(&h2, &j2, &e, n, false),
+        candidate(&h2, &j2, &e, n, true),
+    ])
+}
+
+/// The candidate from the ordered Schur form of the compressed, balanced pencil `(h2, j2)`
+/// (`2n x 2n`, balancing `e`), directly (`cayley` false: the eigenvalues inside the unit
+/// circle first) or Cayley transformed (those in the left half plane first).
+fn candidate(
+    h2: &[f64],
+    j2: &[f64],
+    e: &[f64],
+    n: usize,
+    cayley: bool,
+) -> Result<Vec<f64>, Failure> {
+    let nn2 = 2 * n;
     let tiny = (-110.0_f64).exp2();
     let flush = |v: f64| if v.abs() < tiny { 0.0 } else { v };
-    let minus: Vec<f64> = h2.iter().zip(&j2).map(|(h, j)| flush(h - j)).collect();
-    let plus: Vec<f64> = h2.iter().zip(&j2).map(|(h, j)| flush(h + j)).collect();
+    let (minus, plus): (Vec<f64>, Vec<f64>) = if cayley {
+        (
+            h2.iter().zip(j2).map(|(h, j)| flush(h - j)).collect(),
+            h2.iter().zip(j2).map(|(h, j)| flush(h + j)).collect(),
+        )
+    } else {
+        (
+            h2.iter().map(|&h| flush(h)).collect(),
+            j2.iter().map(|&j| flush(j)).collect(),
+        )
+    };
     let mut schur = Schur::new(&minus, &plus, nn2)?;
-    let stable = schur.order_stable_first()?;
+    let stable = schur.order_stable_first(cayley)?;
     if stable != n {
         return Err(Failure::StableCount);
     }
@@ -335,14 +368,22 @@ impl Schur {
         Err(Failure::Decomposition)
     }
 
-    /// Moves the eigenvalues in the open left half plane ($\operatorname{Re}(s_{kk}
-    /// \bar t_{kk}) < 0$; of the Cayley-transformed pencil, those of the original pencil
-    /// strictly inside the unit circle) to the leading positions by adjacent swaps, keeping
-    /// the others' order; returns how many there are.
-    fn order_stable_first(&mut self) -> Result<usize, Failure> {
+    /// Moves the stable eigenvalues to the leading positions by adjacent swaps, keeping the
+    /// others' order; returns how many there are. Stable: with `cayley`, in the open left
+    /// half plane ($\operatorname{Re}(s_{kk} \bar t_{kk}) < 0$; of the Cayley-transformed
+    /// pencil, those of the original pencil strictly inside the unit circle), else inside
+    /// the unit circle ($|s_{kk}| < |t_{kk}|$).
+    fn order_stable_first(&mut self, cayley: bool) -> Result<usize, Failure> {
         let size = self.s.nrows();
         let mut stable: Vec<bool> = (0..size)
-            .map(|k| (self.s[(k, k)] * self.t[(k, k)].conj()).re < 0.0)
+            .map(|k| {
+                let (s, t) = (self.s[(k, k)], self.t[(k, k)]);
+                if cayley {
+                    (s * t.conj()).re < 0.0
+                } else {
+                    s.norm() < t.norm()
+                }
+            })
             .collect();
         let mut placed = 0;
         for i in 0..size {
@@ -531,7 +572,17 @@ mod tests {
             r,
             s: None,
         };
-        stabilizing_solution(&d).expect("a stabilizing solution")
+        // Both candidates must be accurate on these well-conditioned problems.
+        let [direct, cayley] = stabilizing_solution(&d).expect("a pencil");
+        let (direct, cayley) = (direct.expect("direct"), cayley.expect("Cayley"));
+        let scale = crate::dense::max_abs(&direct);
+        for (u, v) in direct.iter().zip(&cayley) {
+            assert!(
+                (u - v).abs() <= 1e-10 * scale,
+                "{direct:?} against {cayley:?}"
+            );
+        }
+        direct
     }
 
     #[test]
@@ -610,7 +661,7 @@ mod tests {
             let eigs =
                 |sc: &Schur| -> Vec<c64> { (0..n).map(|k| sc.s[(k, k)] / sc.t[(k, k)]).collect() };
             let before = eigs(&schur);
-            let stable = schur.order_stable_first().expect("swaps");
+            let stable = schur.order_stable_first(true).expect("swaps");
             assert!(schur.reproduces(&h, &j), "after reordering");
             let after = eigs(&schur);
             assert_eq!(stable, before.iter().filter(|e| e.re < 0.0).count());

@@ -177,11 +177,12 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 522 of the sweep's
+    // A regression floor, not a target: the solver reached 1e-12 on 531 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
     // opinion on answers far above rounding, 475 before the compensated refinement of
     // its candidates at every order, 518 before the fallback after a doubling that used
-    // its 100 default steps; SciPy 175); on this seed it must stay at 500 or above.
+    // its 100 default steps, 522 before the candidate from the pencil without the Cayley
+    // transform; SciPy 175); on this seed it must stay at 500 or above.
     assert!(
         solved >= 500,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
@@ -203,16 +204,21 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 ///   (SciPy 8.7e-8) and 734 (SciPy 5.2e-9).
 /// - refused because both refinements of the candidate ended in an X that failed
 ///   verification, where the candidate itself verifies: seed 1, trial 247 (SciPy 1.1e-13).
+/// - order 12, where the Cayley transform's rounding spoilt the candidate, and the one
+///   from the pencil itself wins: trial 17: 1.2e-6 (SciPy 1.2e-8); trial 314: 2.7e-4
+///   (SciPy 9.4e-8).
 #[test]
 fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
     // (seed, trial, bound on the relative error), by seed and trial.
-    let bound: [(u64, usize, f64); 11] = [
+    let bound: [(u64, usize, f64); 13] = [
         (1, 247, 1e-11),
+        (23, 17, 1e-11),
         (23, 29, 1e-12),
         (23, 104, 1e-12),
         (23, 112, 1e-11),
         (23, 197, 1e-12),
         (23, 269, 1e-12),
+        (23, 314, 1e-12),
         (23, 544, 1e-12),
         (23, 677, 1e-12),
         (23, 727, 1e-10),

@@ -495,7 +495,13 @@ fn general_into(
                 | LinalgError::NoStabilizingSolution { .. }
                 | LinalgError::Singular { .. }
                 | LinalgError::NotPositiveDefinite { .. }),
-            ) if !bounded => schur_fallback(p, t, params, w, out).map_err(|_| e),
+            ) if !bounded => {
+                if schur_fallback(p, t, params, w, out) {
+                    Ok(())
+                } else {
+                    Err(e)
+                }
+            }
             // A verified answer whose residual is far above rounding (the doubling's
             // rounding may have spoilt it): the generalized Schur candidate replaces it
             // when its residual is smaller.
@@ -563,10 +569,10 @@ fn second_opinion(
     w: &mut Work,
     out: &mut DareSolution,
 ) {
-    let kept = keep(out);
-    let better = schur_fallback(p, t, params, w, out).is_ok() && out.residual < kept.3;
+    let kept = Kept::of(out);
+    let better = schur_fallback(p, t, params, w, out) && out.residual < kept.residual;
     if !better {
-        restore(out, kept);
+        kept.restore(out);
     }
 }
 
@@ -589,15 +595,17 @@ fn small_second_opinion(
     });
 }
 
-/// The generalized Schur (QZ) candidate of [`crate::qz`] from the original data, into
-/// `w.x`, refined and verified by [`finish`] as the doubling's is.
+/// The generalized Schur (QZ) candidates of [`crate::qz`] from the original data, each
+/// refined and verified by [`finish`] as the doubling's result is; whether one verified
+/// (then the one with the smaller residual is in `out`; otherwise `out` holds leftovers
+/// of the attempts, and the caller reports its own error).
 fn schur_fallback(
     p: &Problem,
     t: &Transformed,
     params: &DareParams,
     w: &mut Work,
     out: &mut DareSolution,
-) -> Result<(), LinalgError> {
+) -> bool {
     let data = crate::qz::Riccati {
         n: p.n,
         m: p.m,
@@ -607,64 +615,57 @@ fn schur_fallback(
         r: &p.r,
         s: p.s.as_deref(),
     };
-    let candidates =
-        crate::qz::stabilizing_solution(&data).map_err(|f| LinalgError::NoConvergence {
-            method: f.method(),
-            iterations: 0,
-            residual: f64::NAN,
-        })?;
+    // A pencil that cannot be formed (overflow) gives no candidate.
+    let Ok(candidates) = crate::qz::stabilizing_solution(&data) else {
+        return false;
+    };
     // Both candidates (from the pencil directly and Cayley transformed) through the
     // verification; the one with the smaller residual is kept.
     let mut kept: Option<Kept> = None;
-    let mut failure = None;
-    for x in candidates {
-        let x = match x {
-            Ok(x) => x,
-            Err(f) => {
-                failure.get_or_insert(f);
-                continue;
-            }
-        };
+    for x in candidates.into_iter().flatten() {
         if verify_candidate(p, t, params, w, out, &x).is_ok()
-            && kept.as_ref().is_none_or(|k| out.residual < k.3)
+            && kept.as_ref().is_none_or(|k| out.residual < k.residual)
         {
-            kept = Some(keep(out));
+            kept = Some(Kept::of(out));
         }
     }
     match kept {
         Some(k) => {
-            restore(out, k);
-            Ok(())
+            k.restore(out);
+            true
         }
-        None => Err(LinalgError::NoConvergence {
-            method: failure.map_or("dare (generalized schur)", |f| f.method()),
-            iterations: 0,
-            residual: f64::NAN,
-        }),
+        None => false,
     }
 }
 
-/// A solution's value: X, K, closed-loop eigenvalues, residual and what the solver did.
-type Kept = (Mat<f64>, Mat<f64>, Vec<c64>, f64, DareInfo);
-
-fn keep(out: &DareSolution) -> Kept {
-    (
-        out.x.clone(),
-        out.k.clone(),
-        out.closed_loop_eigenvalues.clone(),
-        out.residual,
-        out.info,
-    )
+/// A solution's value (X, K, closed-loop eigenvalues, residual and what the solver did),
+/// set aside while another candidate is tried in the same `DareSolution`.
+struct Kept {
+    x: Mat<f64>,
+    k: Mat<f64>,
+    eigenvalues: Vec<c64>,
+    residual: f64,
+    info: DareInfo,
 }
 
-fn restore(out: &mut DareSolution, kept: Kept) {
-    (
-        out.x,
-        out.k,
-        out.closed_loop_eigenvalues,
-        out.residual,
-        out.info,
-    ) = kept;
+impl Kept {
+    fn of(out: &DareSolution) -> Self {
+        Self {
+            x: out.x.clone(),
+            k: out.k.clone(),
+            eigenvalues: out.closed_loop_eigenvalues.clone(),
+            residual: out.residual,
+            info: out.info,
+        }
+    }
+
+    fn restore(self, out: &mut DareSolution) {
+        out.x = self.x;
+        out.k = self.k;
+        out.closed_loop_eigenvalues = self.eigenvalues;
+        out.residual = self.residual;
+        out.info = self.info;
+    }
 }
 
 /// One generalized Schur candidate `x`, refined and verified by [`finish`] into `out`.

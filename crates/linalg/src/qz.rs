@@ -48,17 +48,6 @@ pub(crate) enum Failure {
     SingularBasis,
 }
 
-impl Failure {
-    /// What failed, for an error's method string.
-    pub(crate) fn method(self) -> &'static str {
-        match self {
-            Failure::StableCount => "dare (generalized schur: not n stable eigenvalues)",
-            Failure::Decomposition => "dare (generalized schur: qz or its reordering failed)",
-            Failure::SingularBasis => "dare (generalized schur: z11 singular)",
-        }
-    }
-}
-
 /// The candidate stabilizing solutions ($n \times n$, column-major, symmetrized) from the
 /// pencil and from its Cayley transform, each or why it failed; an error when neither
 /// can be formed (the pencil overflows).

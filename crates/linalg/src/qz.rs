@@ -22,7 +22,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::gevd::{ComputeEigenvectors, GeneralizedSchurParams, gen_hessenberg, qz_cplx};
-use faer::{Accum, Mat, Par, c64};
+use faer::{Mat, Par, c64};
 
 /// The data of a DARE, column-major (`a`, `q` `n x n`, `b`, `s` `n x m`, `r` `m x m`).
 pub(crate) struct Riccati<'a> {
@@ -41,8 +41,8 @@ pub(crate) enum Failure {
     /// The pencil does not have exactly `n` eigenvalues strictly inside the unit circle
     /// (in rounding).
     StableCount,
-    /// The computed Schur form or its reordering does not reproduce the pencil (faer's QZ
-    /// left a block unreduced, or a swap was unstable).
+    /// No usable Schur form: faer's QZ left a block unreduced or a non-finite diagonal,
+    /// or a swap of the reordering was unstable.
     Decomposition,
     /// $Z_1$ is singular to working precision (the stable subspace is not a graph).
     SingularBasis,
@@ -126,13 +126,19 @@ fn candidate(
             j2.iter().map(|&j| flush(j)).collect(),
         )
     };
-    let mut schur = Schur::new(&minus, &plus, nn2)?;
+    // No Q: only Z gives the candidate, and `crate::dare` verifies the candidate itself
+    // (residual, symmetry, a closed loop stable beyond the rounding of forming it), which
+    // a wrong Z cannot pass. Checking that Q S Z^H and Q T Z^H reproduce the pencil, as
+    // this did before, refused good candidates: faer 0.24's QZ spoils Q (rows rotated in
+    // the chase of a zero on T's diagonal) where Z and the ordered S, T are sound. On
+    // the mixed-mode sweep (tests/dare_mixed_modes.rs, seeds 1, 2, 3 and 23, 900 problems
+    // each) the check refused 7 problems that now verify, with errors 1.3e-16 to 1.9e-8
+    // against the closed form (SciPy 1.17.1: 4.6e-11 to 9.1e-7), among them one where the
+    // doubling's iterate had led to a wrong claim of an unreachable mode.
+    let mut schur = Schur::new(&minus, &plus, nn2, false)?;
     let stable = schur.order_stable_first(cayley)?;
     if stable != n {
         return Err(Failure::StableCount);
-    }
-    if !schur.reproduces(&minus, &plus) {
-        return Err(Failure::Decomposition);
     }
     // X_bal Z1 = Z2, i.e. Z1' X_bal' = Z2'; then X = E X_bal E. Its imaginary part is
     // rounding when the stable eigenvalues are closed under conjugation; when they are not
@@ -269,32 +275,37 @@ fn householder_qr(
 }
 
 /// A complex generalized Schur form $H = Q S Z^H$, $J = Q T Z^H$ ($S$, $T$ upper
-/// triangular).
+/// triangular), with $Q$ when asked for (the tests check the form with it).
 struct Schur {
     s: Mat<c64>,
     t: Mat<c64>,
-    q: Mat<c64>,
+    q: Option<Mat<c64>>,
     z: Mat<c64>,
 }
 
 impl Schur {
     /// The complex generalized Schur form of the real `size x size` pencil `(h, j)`
     /// (column-major), by our Householder QR of `j` and faer's Hessenberg-triangular
-    /// reduction and QZ iteration.
+    /// reduction and QZ iteration; $Q$ only `with_q`.
     ///
     /// faer 0.24's QZ gives up silently after $30 n$ sweeps (a Hessenberg block left
     /// unreduced: 45 of the mixed-mode sweep's 900 pencils); resuming it from where it
     /// stopped finished all but 3 within four more calls. Still unreduced after those (or
     /// after a call that reduced nothing more), the form is refused.
-    fn new(h: &[f64], j: &[f64], size: usize) -> Result<Self, Failure> {
+    fn new(h: &[f64], j: &[f64], size: usize, with_q: bool) -> Result<Self, Failure> {
         // T upper triangular (faer's Hessenberg reduction wants it), H along; the same
         // reflections applied to the identity give Q_j'.
         let (mut ha, mut jt) = (h.to_vec(), j.to_vec());
-        let mut qt = vec![0.0; size * size];
-        for i in 0..size {
-            qt[i + i * size] = 1.0;
+        let mut qt = Vec::new();
+        if with_q {
+            qt.resize(size * size, 0.0);
+            for i in 0..size {
+                qt[i + i * size] = 1.0;
+            }
+            householder_qr(&mut jt, size, size, &mut [&mut ha, &mut qt], size);
+        } else {
+            householder_qr(&mut jt, size, size, &mut [&mut ha], size);
         }
-        householder_qr(&mut jt, size, size, &mut [&mut ha, &mut qt], size);
         let cplx = |v: &[f64], row: usize, col: usize| c64::new(v[row + col * size], 0.0);
         let mut s = Mat::<c64>::from_fn(size, size, |r, k| cplx(&ha, r, k));
         let mut t = Mat::<c64>::from_fn(size, size, |r, k| {
@@ -304,7 +315,7 @@ impl Schur {
                 cplx(&jt, r, k)
             }
         });
-        let mut q = Mat::<c64>::from_fn(size, size, |r, k| cplx(&qt, k, r));
+        let mut q = with_q.then(|| Mat::<c64>::from_fn(size, size, |r, k| cplx(&qt, k, r)));
         let mut z = Mat::<c64>::identity(size, size);
         let hp = <gen_hessenberg::GeneralizedHessenbergParams as faer::Auto<c64>>::auto();
         let sp = <GeneralizedSchurParams as faer::Auto<c64>>::auto();
@@ -316,7 +327,7 @@ impl Schur {
         gen_hessenberg::generalized_hessenberg(
             s.as_mut(),
             t.as_mut(),
-            Some(q.as_mut()),
+            q.as_mut().map(|q| q.as_mut()),
             Some(z.as_mut()),
             Par::Seq,
             stack,
@@ -331,7 +342,7 @@ impl Schur {
             qz_cplx::hessenberg_to_qz(
                 s.as_mut(),
                 t.as_mut(),
-                Some(q.as_mut()),
+                q.as_mut().map(|q| q.as_mut()),
                 Some(z.as_mut()),
                 alpha.as_mut(),
                 beta.as_mut(),
@@ -431,10 +442,12 @@ impl Schur {
         };
         rotate_rows(&mut self.s);
         rotate_rows(&mut self.t);
-        for r in 0..size {
-            let (a, b) = (self.q[(r, k)], self.q[(r, k + 1)]);
-            self.q[(r, k)] = a * w1 + b * w2;
-            self.q[(r, k + 1)] = b * w1.conj() - a * w2.conj();
+        if let Some(q) = &mut self.q {
+            for r in 0..size {
+                let (a, b) = (q[(r, k)], q[(r, k + 1)]);
+                q[(r, k)] = a * w1 + b * w2;
+                q[(r, k + 1)] = b * w1.conj() - a * w2.conj();
+            }
         }
         // What is left below the diagonal is the swap's error: at most 20 eps of the
         // blocks (ztgex2's weak stability test; 1e3 eps gave the same answers on the
@@ -449,8 +462,12 @@ impl Schur {
     }
 
     /// Whether $Q S Z^H$ and $Q T Z^H$ reproduce `h` and `j` (real, column-major) to a
-    /// small multiple of rounding in norm.
+    /// small multiple of rounding in norm (a form made `with_q`).
+    #[cfg(test)]
     fn reproduces(&self, h: &[f64], j: &[f64]) -> bool {
+        let Some(q) = &self.q else {
+            return false;
+        };
         let size = self.s.nrows();
         let mut qm = Mat::<c64>::zeros(size, size);
         let mut prod = Mat::<c64>::zeros(size, size);
@@ -460,15 +477,15 @@ impl Schur {
             // setting), then the plain loops' register state restored.
             faer::linalg::matmul::matmul(
                 qm.as_mut(),
-                Accum::Replace,
-                self.q.as_ref(),
+                faer::Accum::Replace,
+                q.as_ref(),
                 m.as_ref(),
                 one,
                 Par::Seq,
             );
             faer::linalg::matmul::matmul(
                 prod.as_mut(),
-                Accum::Replace,
+                faer::Accum::Replace,
                 qm.as_ref(),
                 self.z.adjoint(),
                 one,
@@ -645,7 +662,7 @@ mod tests {
             let mut normal = || rng.sample::<f64, _>(rand_distr::StandardNormal);
             let h: Vec<f64> = (0..n * n).map(|_| normal()).collect();
             let j: Vec<f64> = (0..n * n).map(|_| normal()).collect();
-            let mut schur = Schur::new(&h, &j, n).expect("a Schur form");
+            let mut schur = Schur::new(&h, &j, n, true).expect("a Schur form");
             assert!(schur.reproduces(&h, &j), "QZ itself");
             let eigs =
                 |sc: &Schur| -> Vec<c64> { (0..n).map(|k| sc.s[(k, k)] / sc.t[(k, k)]).collect() };

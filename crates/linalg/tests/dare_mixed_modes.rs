@@ -177,12 +177,13 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 531 of the sweep's
+    // A regression floor, not a target: the solver reached 1e-12 on 535 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
     // opinion on answers far above rounding, 475 before the compensated refinement of
     // its candidates at every order, 518 before the fallback after a doubling that used
     // its 100 default steps, 522 before the candidate from the pencil without the Cayley
-    // transform; SciPy 175); on this seed it must stay at 500 or above.
+    // transform, 531 before the candidates were judged by their verification alone;
+    // SciPy 175); on this seed it must stay at 500 or above.
     assert!(
         solved >= 500,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
@@ -210,7 +211,7 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 #[test]
 fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
     // (seed, trial, bound on the relative error), by seed and trial.
-    let bound: [(u64, usize, f64); 13] = [
+    generalized_schur_answers(&[
         (1, 247, 1e-11),
         (23, 17, 1e-11),
         (23, 29, 1e-12),
@@ -224,9 +225,40 @@ fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
         (23, 727, 1e-10),
         (23, 734, 1e-12),
         (23, 796, 1e-13),
-    ];
+    ]);
+}
+
+/// Problems refused while every generalized Schur form also had to reproduce the pencil
+/// with its left transformation Q (which faer 0.24's QZ spoils where Z, the only part
+/// the candidate uses, is sound); now the candidates are judged by their verification
+/// alone. Errors against the closed form, SciPy 1.17.1's on the same matrices in
+/// parentheses: seed 1, trial 574 (order 6): 1.3e-12 (5.3e-9), refused with a false
+/// claim that the mode at 1.01 is unreachable through b; trial 691: 2.8e-16 (1.4e-8);
+/// seed 2, trials 331 and 856: 5.1e-16 (2.6e-8) and 1.3e-16 (9.3e-9); seed 3, trials 320
+/// and 622: 1.3e-14 (3.7e-8) and 1.6e-16 (9.5e-11); seed 23, trials 35, 184 and 248:
+/// 7.5e-12 (2.1e-8), 9.5e-14 (9.1e-7) and 7.1e-15 (2.5e-6).
+#[test]
+fn generalized_schur_candidates_are_judged_by_their_verification() {
+    generalized_schur_answers(&[
+        (1, 574, 1e-11),
+        (1, 691, 1e-14),
+        (2, 331, 1e-14),
+        (2, 856, 1e-14),
+        (3, 320, 1e-13),
+        (3, 622, 1e-14),
+        (23, 35, 1e-10),
+        (23, 184, 1e-12),
+        (23, 248, 1e-13),
+    ]);
+}
+
+/// Each `(seed, trial, tol)` (sorted by seed, then trial): `dare` answers trial `trial`
+/// of seed `seed` by a generalized Schur candidate, with a relative error of at most
+/// `tol` against the closed form and a residual of at most 1e-12, and `dare_into` takes
+/// the same decisions.
+fn generalized_schur_answers(table: &[(u64, usize, f64)]) {
     let (mut seed, mut rng, mut next) = (u64::MAX, Xoshiro256PlusPlus::seed_from_u64(0), 0);
-    for (s, trial, tol) in bound {
+    for &(s, trial, tol) in table {
         if s != seed {
             (seed, rng, next) = (s, Xoshiro256PlusPlus::seed_from_u64(s), 0);
         }

@@ -294,7 +294,9 @@ pub struct DareCondition {
 /// mixed-mode sweep of `tests/dare_mixed_modes.rs`, 98 of 900 problems were solved only
 /// this way, every problem SciPy solved to $10^{-12}$ among them). It also gives a
 /// second opinion on a verified doubling answer whose relative residual is above
-/// $10^{-12}$ (rounding-level answers are near $10^{-16}$): its answer, verified the same
+/// $10^{-12}$ (rounding-level answers are near $10^{-16}$), or whose Newton refinement
+/// used all of `max_refinement_steps` (the doubling's answer was far off, and the
+/// residual where the steps ran out can sit far below the error): its answer, verified the same
 /// way, is returned instead when its residual is smaller (on that sweep, answers with
 /// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better). The
 /// candidate's Newton refinement evaluates the residual in compensated arithmetic at any
@@ -336,7 +338,7 @@ pub fn dare(
     params.check()?;
     // Orders up to 8: the same algorithm on stack arrays; `None` falls through to here.
     if let Some(mut solution) = crate::small::dare::dare(a, b, q, r, s, params) {
-        if solution.residual > SECOND_OPINION_ABOVE {
+        if wants_second_opinion(&solution, params) {
             small_second_opinion(a, b, q, r, s, params, &mut solution);
             // `dare` returns solutions without buffers.
             solution.workspace = DareWorkspace::default();
@@ -364,7 +366,7 @@ pub fn dare(
 /// - Above order 160 the closed-loop eigenvalues come from faer, whose buffers (scratch,
 ///   real and imaginary parts) the workspace keeps too.
 /// - The generalized Schur method (see [`dare`]'s algorithm), which runs only when the
-///   doubling fails or its answer's residual is above $10^{-12}$, allocates its pencil
+///   doubling fails or its answer gets a second opinion, allocates its pencil
 ///   and Schur form afresh on every call that reaches it (and, for the second opinion, a
 ///   copy of the doubling's answer).
 ///
@@ -399,7 +401,7 @@ pub fn dare_into(
 ) -> Result<(), LinalgError> {
     params.check()?;
     if crate::small::dare::solve_into(a, b, q, r, s, params, out).is_some() {
-        if out.residual > SECOND_OPINION_ABOVE {
+        if wants_second_opinion(out, params) {
             small_second_opinion(a, b, q, r, s, params, out);
         }
         return Ok(());
@@ -505,7 +507,7 @@ fn general_into(
             // A verified answer whose residual is far above rounding (the doubling's
             // rounding may have spoilt it): the generalized Schur candidate replaces it
             // when its residual is smaller.
-            Ok(()) if !bounded && out.residual > SECOND_OPINION_ABOVE => {
+            Ok(()) if !bounded && wants_second_opinion(out, params) => {
                 second_opinion(p, t, params, w, out);
                 Ok(())
             }
@@ -557,6 +559,25 @@ const DOUBLING_STEPS_ENOUGH: usize = 60;
 /// the rounding of large well-conditioned problems, where a QZ of order $2n + m$ costs
 /// many doubling solves.
 const SECOND_OPINION_ABOVE: f64 = 1e-12;
+
+/// Whether the verified doubling answer in `out` gets a [`second_opinion`]: its residual
+/// is above [`SECOND_OPINION_ABOVE`], or its Newton refinement used all of
+/// [`DareParams::max_refinement_steps`] (each step lowered the residual, the last ones
+/// still by orders of magnitude: the doubling's answer was far from the solution, and
+/// the residual where the steps ran out can sit far below the error). On the mixed-mode
+/// sweep (seeds 1, 2, 3 and 23, 900 problems each) the second test lowered the error of
+/// 30 problems more than twofold and raised 2 (to at most 3.6e-13), among the gains
+/// seed 3, trial 72 (order 2): 4 steps from a residual of 1.1e-8 to 2.3e-15 with an
+/// error of 2.4e-7, where the generalized Schur candidate reaches a residual of 1.7e-23
+/// and an error of 4.6e-14 (SciPy 1.17.1: 3.0e-11). Allowing 8 steps instead helped
+/// more problems but spoilt others (seed 1, trial 737: 1.8e-12 to 8.2e-7; seed 23,
+/// trial 796: 1.2e-15 to 5.3e-11): their residuals then fell below the threshold with
+/// the error behind.
+fn wants_second_opinion(out: &DareSolution, params: &DareParams) -> bool {
+    out.residual > SECOND_OPINION_ABOVE
+        || (params.max_refinement_steps > 0
+            && out.info.refinement_steps >= params.max_refinement_steps)
+}
 
 /// For a verified doubling answer in `out` whose residual is above
 /// [`SECOND_OPINION_ABOVE`]: the generalized Schur candidate, refined and verified the

@@ -208,11 +208,17 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 /// - order 12, where the Cayley transform's rounding spoilt the candidate, and the one
 ///   from the pencil itself wins: trial 17: 1.2e-6 (SciPy 1.2e-8); trial 314: 2.7e-4
 ///   (SciPy 9.4e-8).
+/// - doubling answers whose Newton refinement used all its 4 steps, still converging,
+///   and stopped at a residual far below the error: seed 1, trial 436 (order 6):
+///   1.4e-8 (SciPy 8.4e-8); seed 3, trial 72 (order 2): 2.4e-7 at a residual of 2.3e-15
+///   (SciPy 3.0e-11).
 #[test]
 fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
     // (seed, trial, bound on the relative error), by seed and trial.
     generalized_schur_answers(&[
         (1, 247, 1e-11),
+        (1, 436, 1e-11),
+        (3, 72, 1e-12),
         (23, 17, 1e-11),
         (23, 29, 1e-12),
         (23, 104, 1e-12),

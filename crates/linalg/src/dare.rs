@@ -698,13 +698,14 @@ fn verify_candidate(
     out: &mut DareSolution,
     x: &[f64],
 ) -> Result<(), LinalgError> {
-    let candidate = |compensated| Doubled {
+    let candidate = |compensated, damped| Doubled {
         iterations: 0,
         low_rank_steps: 0,
         scaling: 1.0,
         exhausted: false,
         schur: true,
         compensated,
+        damped,
     };
     // First refined with the compensated residual at any order: the plain residual's
     // rounding, amplified by badly scaled data, stops the Newton steps short of what the
@@ -712,13 +713,26 @@ fn verify_candidate(
     // that answer fails verification (on the mixed-mode sweep: a few whose refined X
     // left r + b'xb indefinite in plain arithmetic), the plain refinement's; where that
     // fails too, the candidate's own.
+    let big = p.n > params.compensated_up_to;
     refill(&mut w.x, x);
-    if p.n > params.compensated_up_to && finish(p, t, candidate(true), params, w, out).is_ok() {
+    if big && finish(p, t, candidate(true, false), params, w, out).is_ok() {
         return Ok(());
     }
     refill(&mut w.x, x);
-    if finish(p, t, candidate(false), params, w, out).is_ok() {
+    if finish(p, t, candidate(false, false), params, w, out).is_ok() {
         return Ok(());
+    }
+    // Then the same refinements with their steps shortened where a full one leaves
+    // R + B'XB indefinite (on the mixed-mode sweep: candidates whose first Newton step
+    // overshoots where the solution's R + B'XB is nearly singular).
+    for compensated in [true, false] {
+        if compensated && !big {
+            continue;
+        }
+        refill(&mut w.x, x);
+        if finish(p, t, candidate(compensated, true), params, w, out).is_ok() {
+            return Ok(());
+        }
     }
     // And unrefined: on four of the sweep's 3600 problems (seeds 1, 2, 3, 23) both
     // refinements lowered the residual into an X that failed verification, where the
@@ -728,7 +742,7 @@ fn verify_candidate(
         max_refinement_steps: 0,
         ..*params
     };
-    finish(p, t, candidate(false), &unrefined, w, out)
+    finish(p, t, candidate(false, false), &unrefined, w, out)
 }
 
 /// The buffers of the general path, kept in a [`DareWorkspace`].
@@ -1325,6 +1339,9 @@ struct Doubled {
     schur: bool,
     /// Refine with the compensated residual whatever the order (see [`schur_fallback`]).
     compensated: bool,
+    /// Newton steps that leave R + B'XB indefinite are retried shorter
+    /// ([`DAMPING`]; see [`verify_candidate`]).
+    damped: bool,
 }
 
 /// Structure-preserving doubling on the transformed problem; `X = c H_inf`.
@@ -1516,6 +1533,7 @@ fn doubling(
         exhausted,
         schur: false,
         compensated: false,
+        damped: false,
     })
 }
 
@@ -1967,7 +1985,7 @@ fn finish(
     let compensated = n <= params.compensated_up_to || d.compensated;
     let mut x = std::mem::take(&mut w.x);
     let mut candidate = std::mem::take(&mut w.candidate);
-    let refined = refine(p, &mut x, &mut candidate, params, w, compensated);
+    let refined = refine(p, &mut x, &mut candidate, params, w, compensated, d.damped);
     // Back into the storage: `w.x` is now the accepted iterate (the refinement swaps the
     // two when it accepts a step).
     (w.x, w.candidate) = (x, candidate);
@@ -2119,6 +2137,10 @@ fn copy_to_mat(dst: &mut Mat<f64>, src: &[f64], rows: usize, cols: usize) {
     }
 }
 
+/// Fractions of a Newton correction tried in turn by a damped refinement, the full step
+/// first (an exact `1.0 * d`, so the undamped steps keep their bits).
+const DAMPING: [f64; 3] = [1.0, 0.5, 0.25];
+
 /// The residual at the doubling's `x` and the Newton-Hewer refinement of `x` (with
 /// `candidate` as the trial iterate): the residual reached, and the refinement steps,
 /// Smith steps and residual evaluations taken. Leaves the gain of the returned `x` in
@@ -2130,6 +2152,7 @@ fn refine(
     params: &DareParams,
     w: &mut Work,
     compensated: bool,
+    damped: bool,
 ) -> Result<(f64, usize, usize, usize), LinalgError> {
     let n = p.n;
     let nn = n * n;
@@ -2172,14 +2195,21 @@ fn refine(
             if dense::norm1(&delta, n, n) <= 0.25 * f64::EPSILON * dense::norm1(x, n, n) {
                 break;
             }
-            for (c, (x, d)) in candidate.iter_mut().zip(x.iter().zip(&delta)) {
-                *c = x + d;
+            // The full step; damped, shorter ones while R + B'XB is indefinite at it.
+            let mut evaluated = Err(());
+            for &f in if damped { &DAMPING[..] } else { &DAMPING[..1] } {
+                for (c, (x, d)) in candidate.iter_mut().zip(x.iter().zip(&delta)) {
+                    *c = x + f * d;
+                }
+                dense::symmetrize_in_place(candidate, n);
+                residual_evaluations += 1;
+                evaluated = evaluate(p, candidate, w, compensated).map_err(drop);
+                if evaluated.is_ok() {
+                    break;
+                }
             }
-            dense::symmetrize_in_place(candidate, n);
-            residual_evaluations += 1;
-            let r_new = match evaluate(p, candidate, w, compensated) {
-                Ok(r) => r,
-                Err(_) => break,
+            let Ok(r_new) = evaluated else {
+                break;
             };
             if !(r_new < residual) {
                 break;

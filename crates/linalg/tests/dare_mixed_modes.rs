@@ -177,13 +177,15 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    // A regression floor, not a target: the solver reached 1e-12 on 535 of the sweep's
+    // A regression floor, not a target: the solver reached 1e-12 on 539 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
     // opinion on answers far above rounding, 475 before the compensated refinement of
     // its candidates at every order, 518 before the fallback after a doubling that used
     // its 100 default steps, 522 before the candidate from the pencil without the Cayley
-    // transform, 531 before the candidates were judged by their verification alone;
-    // SciPy 175); on this seed it must stay at 500 or above.
+    // transform, 531 before the candidates were judged by their verification alone,
+    // 535 before the second opinion on refinements that used all their steps, 538
+    // before the damped refinement of the candidates; SciPy 175); on this seed it must
+    // stay at 500 or above.
     assert!(
         solved >= 500,
         "solved {solved} of {trials} to 1e-12 ({answered} answered)"
@@ -208,6 +210,12 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
 /// - order 12, where the Cayley transform's rounding spoilt the candidate, and the one
 ///   from the pencil itself wins: trial 17: 1.2e-6 (SciPy 1.2e-8); trial 314: 2.7e-4
 ///   (SciPy 9.4e-8).
+/// - refused because every refinement of both candidates hit an R + B'XB indefinite in
+///   f64 and the unrefined candidates did not verify, where shorter (damped) Newton
+///   steps reach a verified answer: seed 1, trial 676 (order 6): 1.9e-12 (SciPy 2.2e-7);
+///   seed 2, trial 766 (order 6): 3.7e-15 (SciPy 9.2e-6); seed 23, trial 788 (order 12),
+///   refused with a false claim that the mode at -3 is unreachable: 3.0e-16 (SciPy fails:
+///   "the associated symplectic pencil has eigenvalues too close to the unit circle").
 /// - doubling answers whose Newton refinement used all its 4 steps, still converging,
 ///   and stopped at a residual far below the error: seed 1, trial 436 (order 6):
 ///   1.4e-8 (SciPy 8.4e-8); seed 3, trial 72 (order 2): 2.4e-7 at a residual of 2.3e-15
@@ -218,6 +226,8 @@ fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
     generalized_schur_answers(&[
         (1, 247, 1e-11),
         (1, 436, 1e-11),
+        (1, 676, 1e-11),
+        (2, 766, 1e-13),
         (3, 72, 1e-12),
         (23, 17, 1e-11),
         (23, 29, 1e-12),
@@ -230,6 +240,7 @@ fn poor_answers_give_way_to_the_compensated_generalized_schur_candidate() {
         (23, 677, 1e-12),
         (23, 727, 1e-10),
         (23, 734, 1e-12),
+        (23, 788, 1e-14),
         (23, 796, 1e-13),
     ]);
 }
@@ -263,6 +274,13 @@ fn generalized_schur_candidates_are_judged_by_their_verification() {
 /// `tol` against the closed form and a residual of at most 1e-12, and `dare_into` takes
 /// the same decisions.
 fn generalized_schur_answers(table: &[(u64, usize, f64)]) {
+    // Each seed's problems are drawn in one pass.
+    assert!(
+        table
+            .windows(2)
+            .all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)),
+        "the table must be sorted by seed, then trial"
+    );
     let (mut seed, mut rng, mut next) = (u64::MAX, Xoshiro256PlusPlus::seed_from_u64(0), 0);
     for &(s, trial, tol) in table {
         if s != seed {

@@ -137,7 +137,14 @@ pub enum LinalgError {
 #[non_exhaustive]
 pub enum Obstruction {
     /// The mode, on or outside the unit circle, is not reachable through `b`: `(a, b)` is
-    /// not stabilizable, and no feedback moves it.
+    /// not stabilizable, and no feedback moves it. A judgment in floating point, made
+    /// only after the solvers found no verified stabilizing solution: the PBH test's
+    /// smallest singular value of $[A - \lambda I,\ B]$, with each block scaled to unit
+    /// norm, is at most $10^{-8}$. A mode reached through an input some $10^8$ times
+    /// weaker than the others' is called unreachable (on the mixed-mode sweep of
+    /// `tests/dare_mixed_modes.rs`, where every problem is stabilizable in exact
+    /// arithmetic, about 75 of 900 a seed; SciPy 1.17.1 returned an X within $10^{-6}$ on
+    /// 3 of those 296, each of which fails this crate's verification).
     Unreachable,
     /// The mode lies on the unit circle and is not seen by the cost `q`: the symplectic
     /// pencil has an eigenvalue on the unit circle, and the closed loop keeps it there.

@@ -163,8 +163,12 @@ fn candidate(
 /// Scales `h` and `j` by one power of two to a largest entry in $[2^{-1/2}, 2^{1/2})$;
 /// refuses a non-finite or zero pencil (the data are finite; the balancing may overflow).
 fn scale_to_unit(h: &mut [f64], j: &mut [f64]) -> Result<(), Failure> {
+    // `max_abs` skips NaN (the balancing's factors can make one of inf * 0).
+    if !(crate::dense::all_finite(h) && crate::dense::all_finite(j)) {
+        return Err(Failure::Decomposition);
+    }
     let top = crate::dense::max_abs(h).max(crate::dense::max_abs(j));
-    if !(top.is_finite() && top > 0.0) {
+    if !(top > 0.0) {
         return Err(Failure::Decomposition);
     }
     let unit = (-top.log2().round()).exp2();
@@ -589,6 +593,33 @@ mod tests {
             );
         }
         direct
+    }
+
+    #[test]
+    fn scaling_refuses_non_finite_and_zero_pencils() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (mut h, mut j) = (vec![1.0, bad, 2.0, 3.0], vec![1.0; 4]);
+            assert_eq!(
+                scale_to_unit(&mut h, &mut j),
+                Err(Failure::Decomposition),
+                "{bad}"
+            );
+            let (mut h, mut j) = (vec![1.0; 4], vec![0.5, 0.0, bad, 1.0]);
+            assert_eq!(
+                scale_to_unit(&mut h, &mut j),
+                Err(Failure::Decomposition),
+                "{bad}"
+            );
+        }
+        let (mut h, mut j) = (vec![0.0; 4], vec![0.0; 4]);
+        assert_eq!(scale_to_unit(&mut h, &mut j), Err(Failure::Decomposition));
+        // A finite pencil: the largest entry lands in [2^-1/2, 2^1/2), by a power of two.
+        let (mut h, mut j) = (vec![3e10, -1.0, 0.0, 2.0], vec![1e-3, 5e9, 0.0, 0.0]);
+        scale_to_unit(&mut h, &mut j).unwrap();
+        let f = h[1].abs().recip();
+        assert_eq!(f, f.log2().round().exp2());
+        assert!((0.5f64.sqrt()..2f64.sqrt()).contains(&h[0]), "{h:?}");
+        assert_eq!(j[1] * f, 5e9);
     }
 
     #[test]

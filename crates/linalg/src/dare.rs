@@ -283,28 +283,28 @@ pub struct DareCondition {
 /// change near $10^{-10}$), and one Newton step, cheaper there than a doubling step,
 /// takes the solution to rounding level.
 ///
-/// When the doubling's result fails verification (or the doubling fails: a singular
-/// step, no convergence), the stabilizing deflating subspace of the extended symplectic
-/// pencil (Van Dooren 1981; SciPy's and SLICOT SB02OD's method) gives two more
-/// candidates, refined and verified the same way, of which the one with the smaller
-/// residual is kept: the pencil balanced, as it is and Cayley transformed, faer's complex
-/// QZ, and our reordering by unitary swaps ([`DareMethod::GeneralizedSchur`]). A complex QZ of order $2n$ costs far more than
-/// the doubling, and runs only on problems the doubling fails: where $G H$ cancels from
-/// far larger entries (on the
-/// mixed-mode sweep of `tests/dare_mixed_modes.rs`, 98 of 900 problems were solved only
-/// this way, every problem SciPy solved to $10^{-12}$ among them). It also gives a
-/// second opinion on a verified doubling answer whose relative residual is above
-/// $10^{-12}$ (rounding-level answers are near $10^{-16}$), or whose Newton refinement
-/// used all of `max_refinement_steps` (the doubling's answer was far off, and the
-/// residual where the steps ran out can sit far below the error): its answer, verified the same
-/// way, is returned instead when its residual is smaller (on that sweep, answers with
-/// errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better). The
-/// candidate's Newton refinement evaluates the residual in compensated arithmetic at any
-/// order (then, if that answer fails verification, in plain arithmetic, and then the
-/// candidate is verified unrefined): on badly scaled
-/// data the plain residual's rounding stopped the refinement early (on that sweep, 43 more
-/// of its 900 problems reached $10^{-12}$ with it, errors of $10^{-6}$ to $10^{-3}$ became
-/// $10^{-13}$ and better where SciPy's are near $10^{-8}$).
+/// When the doubling's result fails verification (or the doubling fails: a singular step,
+/// no convergence), the stabilizing deflating subspace of the extended symplectic pencil
+/// (Van Dooren 1981; SciPy's and SLICOT SB02OD's method) gives two more candidates, refined
+/// and verified the same way, of which the one with the smaller residual is kept: the
+/// pencil balanced, as it is and Cayley transformed, faer's complex QZ, and our reordering
+/// by unitary swaps ([`DareMethod::GeneralizedSchur`]). A complex QZ of order $2n$ costs
+/// far more than the doubling, and runs only on problems the doubling fails: where $G H$
+/// cancels from far larger entries (on the mixed-mode sweep of `tests/dare_mixed_modes.rs`,
+/// 98 of 900 problems were solved only this way, every problem SciPy solved to $10^{-12}$
+/// among them). It also gives a second opinion on a verified doubling answer whose relative
+/// residual is above $10^{-12}$ (rounding-level answers are near $10^{-16}$), or whose
+/// Newton refinement used all of `max_refinement_steps` (the doubling's answer was far off,
+/// and the residual where the steps ran out can sit far below the error): its answer,
+/// verified the same way, is returned instead when its residual is smaller (on that sweep,
+/// answers with errors up to $5 \cdot 10^{-3}$ became correct to $10^{-11}$ and better).
+/// The candidate's Newton refinement evaluates the residual in compensated arithmetic at
+/// any order (then, if that answer fails verification, in plain arithmetic, then both
+/// with damped steps where a full one leaves $R + B^T X B$ indefinite, and then the
+/// candidate is verified unrefined): on badly scaled data the plain residual's rounding
+/// stopped the refinement early (on that sweep, 43 more of its 900 problems reached
+/// $10^{-12}$ with it, errors of $10^{-6}$ to $10^{-3}$ became $10^{-13}$ and better where
+/// SciPy's are near $10^{-8}$).
 ///
 /// # Memory
 /// Orders up to 8 work on the stack and allocate only the three results. Above, the
@@ -505,8 +505,8 @@ fn general_into(
                 }
             }
             // A verified answer whose residual is far above rounding (the doubling's
-            // rounding may have spoilt it): the generalized Schur candidate replaces it
-            // when its residual is smaller.
+            // rounding may have spoilt it), or whose refinement used all its steps: the
+            // generalized Schur candidate replaces it when its residual is smaller.
             Ok(()) if !bounded && wants_second_opinion(out, params) => {
                 second_opinion(p, t, params, w, out);
                 Ok(())
@@ -579,10 +579,10 @@ fn wants_second_opinion(out: &DareSolution, params: &DareParams) -> bool {
             && out.info.refinement_steps >= params.max_refinement_steps)
 }
 
-/// For a verified doubling answer in `out` whose residual is above
-/// [`SECOND_OPINION_ABOVE`]: the generalized Schur candidate, refined and verified the
-/// same way, replaces it when its residual is smaller; otherwise (or when that method
-/// fails) `out` is restored to the doubling's answer.
+/// For a verified doubling answer in `out` that [`wants_second_opinion`]: the generalized
+/// Schur candidate, refined and verified the same way, replaces it when its residual is
+/// smaller; otherwise (or when that method fails) `out` is restored to the doubling's
+/// answer.
 fn second_opinion(
     p: &Problem,
     t: &Transformed,
@@ -712,7 +712,7 @@ fn verify_candidate(
     // candidate allows, and the QZ costs far more than such residual evaluations. Where
     // that answer fails verification (on the mixed-mode sweep: a few whose refined X
     // left r + b'xb indefinite in plain arithmetic), the plain refinement's; where that
-    // fails too, the candidate's own.
+    // fails too, both damped (below), then the candidate's own.
     let big = p.n > params.compensated_up_to;
     refill(&mut w.x, x);
     if big && finish(p, t, candidate(true, false), params, w, out).is_ok() {

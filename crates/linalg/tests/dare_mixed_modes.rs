@@ -112,14 +112,16 @@ fn draw(rng: &mut Xoshiro256PlusPlus, trial: usize) -> Problem {
     }
 }
 
-#[test]
-fn mixed_modes_are_solved_or_refused_without_false_claims() {
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+/// The sweep's 900 problems of `seed`: how many `dare` solved to 1e-12 and how many it
+/// answered, and what it must never do: an answer whose error its condition report does
+/// not cover, a false claim about the problem, or (for the trials in `scipy_solved`) an
+/// error above 1e-12 or a refusal where SciPy solved to 1e-12.
+fn sweep(seed: u64, scipy_solved: &[usize]) -> (usize, usize, Vec<String>) {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let params = DareParams::default();
     let (mut solved, mut answered) = (0, 0);
     let mut failures = Vec::new();
-    let trials = 900;
-    for trial in 0..trials {
+    for trial in 0..TRIALS {
         let Problem {
             n,
             a,
@@ -140,9 +142,9 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
                 answered += 1;
                 if (&sol.x - &want).norm_l2() <= 1e-12 * want.norm_l2() {
                     solved += 1;
-                } else if SCIPY_SOLVED.contains(&trial) {
+                } else if scipy_solved.contains(&trial) {
                     failures.push(format!(
-                        "trial {trial} (n {n}): error {:e}, SciPy's below 1e-12",
+                        "seed {seed} trial {trial} (n {n}): error {:e}, SciPy's below 1e-12",
                         (&sol.x - &want).norm_l2() / want.norm_l2()
                     ));
                 }
@@ -151,12 +153,14 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
                     // The bound is an estimate, reliable to a small factor (its docs).
                     Ok(c) if err <= 2.0 * c.forward_error_bound => {}
                     other => failures.push(format!(
-                        "trial {trial} (n {n}): error {err:e} not covered by {other:?}"
+                        "seed {seed} trial {trial} (n {n}): error {err:e} not covered by {other:?}"
                     )),
                 }
             }
-            Err(e) if SCIPY_SOLVED.contains(&trial) => {
-                failures.push(format!("trial {trial} (n {n}): {e}, SciPy solved it"));
+            Err(e) if scipy_solved.contains(&trial) => {
+                failures.push(format!(
+                    "seed {seed} trial {trial} (n {n}): {e}, SciPy solved it"
+                ));
             }
             // The solver's own failure, said as such.
             Err(LinalgError::NoConvergence { .. }) => {}
@@ -173,9 +177,18 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
             // NotPositiveDefinite (R + B'XB is definite at a stabilizing X here),
             // Singular (I + G H is nonsingular), a closed loop far outside the unit
             // circle blamed on the problem, or an unobserved mode (every q_i > 0).
-            Err(e) => failures.push(format!("trial {trial} (n {n}): {e}")),
+            Err(e) => failures.push(format!("seed {seed} trial {trial} (n {n}): {e}")),
         }
     }
+    (solved, answered, failures)
+}
+
+/// Problems a seed in the sweep.
+const TRIALS: usize = 900;
+
+#[test]
+fn mixed_modes_are_solved_or_refused_without_false_claims() {
+    let (solved, answered, failures) = sweep(23, &SCIPY_SOLVED);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // A regression floor, not a target: the solver reached 1e-12 on 539 of the sweep's
     // 900 problems (415 before the generalized Schur fallback, 473 before its second
@@ -188,8 +201,26 @@ fn mixed_modes_are_solved_or_refused_without_false_claims() {
     // stay at 500 or above.
     assert!(
         solved >= 500,
-        "solved {solved} of {trials} to 1e-12 ({answered} answered)"
+        "solved {solved} of {TRIALS} to 1e-12 ({answered} answered)"
     );
+}
+
+/// The same checks on seeds 1, 2 and 3 (without SciPy's list). When this test was added
+/// the solver reached 1e-12 on 532, 541 and 538 of their problems (SciPy 1.17.1: 189, 199
+/// and 193); each must stay at 500 or above.
+#[test]
+fn more_seeds_are_solved_or_refused_without_false_claims() {
+    let mut failures = Vec::new();
+    for seed in [1, 2, 3] {
+        let (solved, answered, f) = sweep(seed, &[]);
+        failures.extend(f);
+        if solved < 500 {
+            failures.push(format!(
+                "seed {seed}: solved {solved} of {TRIALS} to 1e-12 ({answered} answered)"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// Problems where the generalized Schur candidate, refined in compensated arithmetic,

@@ -550,8 +550,8 @@ const DOUBLING_STEPS_ENOUGH: usize = 60;
 /// $2.3 \cdot 10^{-15}$ on the benchmark problems of orders 4 to 400 (`dare/random_n*`).
 /// On the mixed-mode sweep of `tests/dare_mixed_modes.rs` (seeds 1, 2, 3 and 23, 900
 /// problems each; measured when the second opinion was added), 18 answers improved and
-/// none got worse with this threshold: 2 more per seed to $10^{-12}$ relative error against the closed form, the
-/// largest gains from $5 \cdot 10^{-3}$ to $3 \cdot 10^{-15}$ (seed 23, trial 796, a
+/// none got worse with this threshold: 2 more per seed to $10^{-12}$ relative error
+/// against the closed form, the largest gains from $5 \cdot 10^{-3}$ to $3 \cdot 10^{-15}$ (seed 23, trial 796, a
 /// doubling answer of residual $1.2 \cdot 10^{-10}$) and from $4 \cdot 10^{-4}$ to
 /// $10^{-11}$. At $10^{-13}$ and $10^{-14}$ a few more improved, but one answer went
 /// from $2 \cdot 10^{-16}$ to $2.5 \cdot 10^{-13}$ (seed 2, trial 313: the smaller
@@ -707,30 +707,22 @@ fn verify_candidate(
         compensated,
         damped,
     };
-    // First refined with the compensated residual at any order: the plain residual's
-    // rounding, amplified by badly scaled data, stops the Newton steps short of what the
-    // candidate allows, and the QZ costs far more than such residual evaluations. Where
-    // that answer fails verification (on the mixed-mode sweep: a few whose refined X
-    // left r + b'xb indefinite in plain arithmetic), the plain refinement's; where that
-    // fails too, both damped (below), then the candidate's own.
-    let big = p.n > params.compensated_up_to;
-    refill(&mut w.x, x);
-    if big && finish(p, t, candidate(true, false), params, w, out).is_ok() {
-        return Ok(());
-    }
-    refill(&mut w.x, x);
-    if finish(p, t, candidate(false, false), params, w, out).is_ok() {
-        return Ok(());
-    }
-    // Then the same refinements with their steps shortened where a full one leaves
-    // R + B'XB indefinite (on the mixed-mode sweep: candidates whose first Newton step
-    // overshoots where the solution's R + B'XB is nearly singular).
-    for compensated in [true, false] {
-        if compensated && !big {
+    // The first answer that verifies, of: the candidate refined with the compensated
+    // residual at any order (the plain residual's rounding, amplified by badly scaled
+    // data, stops the Newton steps short of what the candidate allows, and the QZ costs
+    // far more than such residual evaluations); where that fails verification (on the
+    // mixed-mode sweep: a few whose refined X left r + b'xb indefinite in plain
+    // arithmetic), refined with the plain one; then both again with their steps shortened
+    // where a full one leaves R + B'XB indefinite (candidates whose first Newton step
+    // overshoots where the solution's R + B'XB is nearly singular); then unrefined.
+    // Up to `compensated_up_to` the plain refinement is the compensated one already.
+    let plain_differs = p.n > params.compensated_up_to;
+    for (compensated, damped) in [(true, false), (false, false), (true, true), (false, true)] {
+        if compensated && !plain_differs {
             continue;
         }
         refill(&mut w.x, x);
-        if finish(p, t, candidate(compensated, true), params, w, out).is_ok() {
+        if finish(p, t, candidate(compensated, damped), params, w, out).is_ok() {
             return Ok(());
         }
     }
@@ -1337,7 +1329,7 @@ struct Doubled {
     exhausted: bool,
     /// The iterate is the generalized Schur fallback's, not the doubling's.
     schur: bool,
-    /// Refine with the compensated residual whatever the order (see [`schur_fallback`]).
+    /// Refine with the compensated residual whatever the order (see [`verify_candidate`]).
     compensated: bool,
     /// Newton steps that leave R + B'XB indefinite are retried shorter
     /// ([`DAMPING`]; see [`verify_candidate`]).

@@ -88,7 +88,8 @@ pub(crate) fn stabilizing_solution(
     // eigenvalue (lambda = 0 and infinity, from a singular A, become -1 and 1). faer 0.24's
     // QZ mishandles those: its chase of a zero on T's diagonal rotates rows of Q, not
     // columns, and on the mixed-mode sweep (tests/dare_mixed_modes.rs) its Schur forms of
-    // pencils with a near-singular T did not reproduce the pencil (169 of 900). The
+    // pencils with a near-singular T did not reproduce the pencil (169 of 900, measured
+    // with that Q, which `candidate` no longer uses). The
     // transform's rounding costs digits elsewhere (seed 23, trial 314: 2.7e-4 against
     // 2.2e-6 directly), so `crate::dare` verifies both and keeps the smaller residual.
     // Scaled again after the balancing; entries below 2^-110 of the largest go to zero: a
@@ -132,9 +133,9 @@ fn candidate(
     // this did before, refused good candidates: faer 0.24's QZ spoils Q (rows rotated in
     // the chase of a zero on T's diagonal) where Z and the ordered S, T are sound. On
     // the mixed-mode sweep (tests/dare_mixed_modes.rs, seeds 1, 2, 3 and 23, 900 problems
-    // each) the check refused 7 problems that now verify, with errors 1.3e-16 to 1.9e-8
-    // against the closed form (SciPy 1.17.1: 4.6e-11 to 9.1e-7), among them one where the
-    // doubling's iterate had led to a wrong claim of an unreachable mode.
+    // each) dropping the check answered 30 problems that had been refused (one with a
+    // wrong claim of an unreachable mode) and lowered 52 errors more than twofold; 4
+    // rose, to at most 3.6e-12.
     let mut schur = Schur::new(&minus, &plus, nn2, false)?;
     let stable = schur.order_stable_first(cayley)?;
     if stable != n {
@@ -685,36 +686,40 @@ mod tests {
     #[test]
     fn reordering_keeps_the_decomposition() {
         // Random pencils (seeded normal entries) of orders 6 and 40 (faer's blocked QZ) in
-        // Schur form, reordered: they must still reproduce the pencil, with the same
-        // eigenvalues, those in the left half plane first.
+        // Schur form, reordered both ways (Cayley: the left half plane first; direct: the
+        // inside of the unit circle first): they must still reproduce the pencil, with
+        // the same eigenvalues, the stable ones first.
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
         for n in [6, 40] {
             let mut normal = || rng.sample::<f64, _>(rand_distr::StandardNormal);
             let h: Vec<f64> = (0..n * n).map(|_| normal()).collect();
             let j: Vec<f64> = (0..n * n).map(|_| normal()).collect();
-            let mut schur = Schur::new(&h, &j, n, true).expect("a Schur form");
-            assert!(schur.reproduces(&h, &j), "QZ itself");
-            let eigs =
-                |sc: &Schur| -> Vec<c64> { (0..n).map(|k| sc.s[(k, k)] / sc.t[(k, k)]).collect() };
-            let before = eigs(&schur);
-            let stable = schur.order_stable_first(true).expect("swaps");
-            assert!(schur.reproduces(&h, &j), "after reordering");
-            let after = eigs(&schur);
-            assert_eq!(stable, before.iter().filter(|e| e.re < 0.0).count());
-            assert!(stable > 0 && stable < n, "{before:?}");
-            assert!(
-                after[..stable].iter().all(|e| e.re < 0.0)
-                    && after[stable..].iter().all(|e| e.re >= 0.0),
-                "{after:?}"
-            );
-            // The same eigenvalues: each of before has one of after within rounding.
-            for e in &before {
-                let nearest = after
-                    .iter()
-                    .map(|f| (e - f).norm())
-                    .fold(f64::INFINITY, f64::min);
-                assert!(nearest <= 1e-10 * e.norm().max(1.0), "{e} lost: {after:?}");
+            for cayley in [true, false] {
+                let is_stable = |e: &c64| if cayley { e.re < 0.0 } else { e.norm() < 1.0 };
+                let mut schur = Schur::new(&h, &j, n, true).expect("a Schur form");
+                assert!(schur.reproduces(&h, &j), "QZ itself");
+                let eigs = |sc: &Schur| -> Vec<c64> {
+                    (0..n).map(|k| sc.s[(k, k)] / sc.t[(k, k)]).collect()
+                };
+                let before = eigs(&schur);
+                let stable = schur.order_stable_first(cayley).expect("swaps");
+                assert!(schur.reproduces(&h, &j), "after reordering ({cayley})");
+                let after = eigs(&schur);
+                assert_eq!(stable, before.iter().filter(|e| is_stable(e)).count());
+                assert!(stable > 0 && stable < n, "{before:?}");
+                assert!(
+                    after[..stable].iter().all(is_stable) && !after[stable..].iter().any(is_stable),
+                    "{after:?} ({cayley})"
+                );
+                // The same eigenvalues: each of before has one of after within rounding.
+                for e in &before {
+                    let nearest = after
+                        .iter()
+                        .map(|f| (e - f).norm())
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(nearest <= 1e-10 * e.norm().max(1.0), "{e} lost: {after:?}");
+                }
             }
         }
     }

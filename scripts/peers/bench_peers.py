@@ -92,7 +92,7 @@ class Runner:
         self.results = []
         self.quick = quick
 
-    def time(self, id_, peer, what, fn, check=None, **kw):
+    def time(self, id_, peer, what, fn, check=None, error=None, **kw):
         if self.quick:
             kw.setdefault("repeats", 3)
             kw.setdefault("max_total", 0.3)
@@ -101,6 +101,8 @@ class Runner:
             r.update({"id": id_, "peer": peer, "what": what})
             if check is not None:
                 r["check"] = check()
+            if error is not None:
+                r["error"] = error()
             self.results.append(r)
             print("  %-36s %-15s %12.3e s" % (id_, peer, r["median_s"]), file=sys.stderr)
         except Exception as e:  # a failing peer is reported, not fatal
@@ -362,6 +364,26 @@ def parts_peers(run, suffix, A, B, Q, R, kernels):
              lambda: lapack.dgetrs(lu, piv, A))
 
 
+def mixed_peers(run, d):
+    """The hard DARE of `mixed_n12` (xtask/src/bench_compare/problems.rs: twelve scalar
+    DAREs of magnitudes 1e-8 to 1e8 mixed by a reflection, whose X is known in closed
+    form): each peer's time and the relative Frobenius error of its X against that X."""
+    P = load(d, "mixed_n12")
+    A, B, Q, R, X = (m(P[k]) for k in ("a", "b", "q", "r", "x"))
+    id_ = "dare/mixed_n12"
+
+    def error(solve):
+        return lambda: float(np.linalg.norm(solve() - X) / np.linalg.norm(X))
+
+    scipy_x = lambda: sla.solve_discrete_are(A, B, Q, R)
+    run.time(id_, "scipy", "scipy.linalg.solve_discrete_are", scipy_x, error=error(scipy_x))
+    if HAVE_SLYCOT:
+        slicot_x = lambda: slicot_dare(A, B, Q, R)
+        run.time(id_, "slicot", "slycot.sb02od (SLICOT SB02OD)", slicot_x, error=error(slicot_x))
+    else:
+        run.skip(id_, "slicot", "slycot", "slycot not installed")
+
+
 def random_peers(run, d, sizes):
     for n in sizes:
         P = load(d, "random_n%d" % n)
@@ -420,6 +442,7 @@ def main():
     try:
         paper_peers(run, a.problems)
         random_peers(run, a.problems, [int(s) for s in a.sizes.split(",") if s])
+        mixed_peers(run, a.problems)
         peak = numpy_peak()
     except FileNotFoundError as e:
         print("error: bench_peers.py: %s" % e, file=sys.stderr)

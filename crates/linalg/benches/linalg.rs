@@ -1,8 +1,8 @@
 //! Criterion benchmarks of the numerical core: `expm/5x5` (and `expm_into/5x5`, the same
 //! exponential into a preallocated matrix), `dare/paper` (and `dare_into/paper`, the same
 //! solve into an earlier solution's storage),
-//! `dare/random_n{4,8,16,32,64,128,256,400}` (and `dare_into/random_n{16,64}`), on the
-//! problem files of
+//! `dare/random_n{4,8,16,32,64,128,256,400}` (and `dare_into/random_n{16,64}`),
+//! `dare/mixed_n12` (a hard problem: the generalized Schur fallback), on the problem files of
 //! `cargo xtask bench-problems` (`target/bench-problems/`), the same matrices the peers
 //! of `cargo xtask bench-compare` time. Goals and measured medians: `docs/performance.md`.
 //!
@@ -81,6 +81,24 @@ fn bench_dare(c: &mut Criterion) {
                 None,
                 &params,
                 &mut out,
+            )
+            .unwrap()
+        })
+    });
+    // The hard problem of `mixed_n12` (a closed-form DARE that defeats the doubling):
+    // the generalized Schur fallback's path, QZ of the order-24 pencils and the
+    // candidates' refinement and verification.
+    let v = &problem_file::load("mixed_n12");
+    let [a, b, q, r] = ["a", "b", "q", "r"].map(|k| problem_file::mat(v, k));
+    c.bench_function("dare/mixed_n12", |bch| {
+        bch.iter(|| {
+            dare(
+                black_box(a.as_ref()),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &params,
             )
             .unwrap()
         })

@@ -24,7 +24,7 @@ pub const TARGETS: &[BenchTarget] = &[
     BenchTarget {
         package: "lqg-linalg",
         bench: "linalg",
-        filter: r"^(expm/5x5|expm_into/5x5|dare/paper|dare_into/paper|dare/random_n[0-9]+|parts/.*)$",
+        filter: r"^(expm/5x5|expm_into/5x5|dare/paper|dare_into/paper|dare/random_n[0-9]+|dare/mixed_n12|parts/.*)$",
     },
     BenchTarget {
         package: "lqg-plant",

@@ -207,11 +207,38 @@ fn our_ids(r: &Results) -> Vec<String> {
     for n in SIZES {
         ids.push(format!("dare/random_n{n}"));
     }
+    ids.push(MIXED_BENCH.to_string());
     for n in SIZES {
         ids.push(format!("lqg_step/random_n{n}"));
     }
     ids.retain(|id| r.ours.contains_key(id));
     ids
+}
+
+/// The bench id of the hard DARE (`problems::MIXED_ID`).
+const MIXED_BENCH: &str = "dare/mixed_n12";
+
+/// The accuracy line of `dare/mixed_n12`: the relative Frobenius errors of X against the
+/// problem's closed form, ours (`bench-probe info`) and each peer's that reported one.
+fn mixed_errors(r: &Results) -> Option<String> {
+    let info = r.info.get(MIXED_BENCH)?;
+    let ours = info.get("error")?.as_f64()?;
+    let method = info
+        .get("method")
+        .and_then(serde_json::Value::as_str)
+        .unwrap_or("?");
+    let mut parts = vec![format!("ours {ours:.1e} (`{method}`)")];
+    for p in r.peers.iter().filter(|p| p.id == MIXED_BENCH) {
+        parts.push(match (&p.error, &p.skipped) {
+            (Some(e), _) => format!("{} {e:.1e}", p.peer),
+            (None, Some(why)) => format!("{} failed ({why})", p.peer),
+            (None, None) => continue,
+        });
+    }
+    Some(format!(
+        "Accuracy on `{MIXED_BENCH}` (twelve scalar DAREs of magnitudes 1e-8 to 1e8 mixed by a reflection, whose X is known in closed form; see `xtask/src/bench_compare/problems.rs`), relative Frobenius error of X: {}.",
+        parts.join(", ")
+    ))
 }
 
 fn verdict_word(v: &Verdict) -> &'static str {
@@ -1142,6 +1169,9 @@ pub fn render(r: &Results) -> String {
             checks.join("; ")
         );
     }
+    if let Some(line) = mixed_errors(r) {
+        let _ = writeln!(o, "\n{line}");
+    }
     let _ = writeln!(o);
 
     let _ = writeln!(o, "## Scaling\n");
@@ -1468,6 +1498,7 @@ mod tests {
             spread_s: Some(0.0),
             skipped: None,
             check: None,
+            error: None,
         };
         r.peers.extend([
             peer("parts/eigenvalues_n64", "scipy", 0.6e-3),
@@ -1500,6 +1531,43 @@ mod tests {
     }
 
     /// The two criterion rounds: both medians in the goals table, and the rule stated.
+    /// The hard DARE's accuracy line: ours from `bench-probe info`, each peer's error or
+    /// why it failed, in that order; no line without our number.
+    #[test]
+    fn mixed_problem_errors_are_quoted() {
+        let mut r = sample();
+        assert!(!render(&r).contains("Accuracy on `dare/mixed_n12`"));
+        r.info.insert(
+            MIXED_BENCH.into(),
+            serde_json::json!({"error": 2.4e-15, "method": "GeneralizedSchur"}),
+        );
+        let peer = |name: &str, error: Option<f64>, skipped: Option<&str>| {
+            crate::bench_compare::peers::PeerTiming {
+                id: MIXED_BENCH.into(),
+                peer: name.into(),
+                what: String::new(),
+                median_s: error.map(|_| 1e-4),
+                spread_s: None,
+                skipped: skipped.map(str::to_string),
+                check: None,
+                error,
+            }
+        };
+        r.peers.extend([
+            peer("scipy", Some(8.5e-7), None),
+            peer("slicot", None, Some("SB02OD: info 3")),
+        ]);
+        let p = render(&r);
+        assert!(
+            p.contains("relative Frobenius error of X: ours 2.4e-15 (`GeneralizedSchur`), scipy 8.5e-7, slicot failed (SB02OD: info 3)."),
+            "{p}"
+        );
+        assert_eq!(
+            MIXED_BENCH,
+            format!("dare/{}", super::super::problems::MIXED_ID)
+        );
+    }
+
     #[test]
     fn goals_table_shows_both_rounds() {
         let mut r = sample();

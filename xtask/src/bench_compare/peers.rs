@@ -28,6 +28,10 @@ pub struct PeerTiming {
     pub skipped: Option<String>,
     /// The peer's relative DARE residual, where checked.
     pub check: Option<f64>,
+    /// The relative Frobenius error of the peer's X against a closed form, where the
+    /// problem has one (`dare/mixed_n12`).
+    #[serde(default)]
+    pub error: Option<f64>,
 }
 
 /// What a peer script reported.
@@ -72,6 +76,7 @@ pub fn parse_output(text: &str) -> Result<PeerRun, String> {
             spread_s: f(r, "spread_s"),
             skipped,
             check: f(r, "check"),
+            error: f(r, "error"),
         });
     }
     if let Some(Value::Object(m)) = v.get("versions") {

@@ -43,6 +43,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
     for n in SCALING_SIZES {
         files.push((format!("random_n{n}"), random(n)?));
     }
+    files.push((MIXED_ID.to_string(), mixed()));
     let mut written = Vec::new();
     for (name, value) in files {
         let path = dir.join(format!("{name}.json"));
@@ -222,6 +223,78 @@ fn random(n: usize) -> Result<Value, String> {
     }))
 }
 
+/// Name of the hard DARE's problem file (and the suffix of its bench id, `dare/mixed_n12`).
+pub const MIXED_ID: &str = "mixed_n12";
+
+/// The modes `[a_i, b_i, q_i, r_i]` of `mixed_n12`: magnitudes from 1e-8 to 1e8, stable,
+/// marginal (0.99, 1.01) and unstable (2, -3, 1e3) poles.
+const MIXED_MODES: [[f64; 4]; 12] = [
+    [1e-8, 1e4, 1e8, 1.0],
+    [0.5, 1e-4, 1e8, 1e8],
+    [0.99, 1.0, 1e-8, 1e8],
+    [1.01, 1e4, 1e-8, 1e-8],
+    [2.0, 1e-4, 1e-8, 1e-8],
+    [1e3, 1.0, 1.0, 1.0],
+    [-3.0, 1e4, 1.0, 1.0],
+    [1e-8, 1.0, 1.0, 1e8],
+    [0.5, 1e4, 1e8, 1e8],
+    [0.99, 1e-4, 1e8, 1e-8],
+    [1.01, 1.0, 1e8, 1e-8],
+    [2.0, 1e4, 1e-8, 1.0],
+];
+
+/// The stabilizing root of $b^2 x^2 + (r (1 - a^2) - q b^2) x - q r = 0$ (the scalar
+/// DARE), without cancellation: $1 - a^2$ as $(1 - a)(1 + a)$, and the smaller root's
+/// form when the linear coefficient is positive.
+fn scalar_dare_root([a, b, q, r]: [f64; 4]) -> f64 {
+    let lin = r * ((1.0 - a) * (1.0 + a)) - q * b * b;
+    let disc = (lin * lin + 4.0 * b * b * q * r).sqrt();
+    if lin > 0.0 {
+        2.0 * q * r / (lin + disc)
+    } else {
+        (-lin + disc) / (2.0 * b * b)
+    }
+}
+
+/// `mixed_n12`: a DARE that defeats the structure-preserving doubling, with a closed-form
+/// solution (the adversarial family of `crates/linalg/tests/dare_mixed_modes.rs`): the
+/// twelve decoupled scalar problems of [`MIXED_MODES`] mixed by the reflection
+/// $U = I - 2 v v^T / v^T v$, $v = (1, -1, 3, -2, 5, -3, \dots)$ (entry $i$ is
+/// $(i + 1)$, halved and negated at odd $i$): $A = U\,\mathrm{diag}(a) U^T$,
+/// $B = U\,\mathrm{diag}(b)$, $Q = U\,\mathrm{diag}(q) U^T$ (symmetrized),
+/// $R = \mathrm{diag}(r)$, and $X = U\,\mathrm{diag}(x_i) U^T$ with $x_i$ the scalar roots
+/// (`x`, formed in floating point: its own rounding is about 1e-16). $G H$ cancels from
+/// entries near 1e24, so the doubling breaks down and `dare` answers by its generalized
+/// Schur fallback (tested below): the bench times that path, and the page compares the
+/// peers' errors against `x`.
+fn mixed() -> Value {
+    let n = MIXED_MODES.len();
+    let v: Vec<f64> = (0..n)
+        .map(|i| (i as f64 + 1.0) * if i % 2 == 0 { 1.0 } else { -0.5 })
+        .collect();
+    let vv: f64 = v.iter().map(|x| x * x).sum();
+    let u = Mat::from_fn(n, n, |i, j| {
+        f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+    });
+    let diag =
+        |f: &dyn Fn(usize) -> f64| Mat::from_fn(n, n, |i, j| if i == j { f(i) } else { 0.0 });
+    let mode = |k: usize| move |i: usize| MIXED_MODES[i][k];
+    let a = &u * diag(&mode(0)) * u.transpose();
+    let b = &u * diag(&mode(1));
+    let q = &u * diag(&mode(2)) * u.transpose();
+    let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+    let r = diag(&mode(3));
+    let x = &u * diag(&|i| scalar_dare_root(MIXED_MODES[i])) * u.transpose();
+    json!({
+        "generator": "cargo xtask bench-problems (xtask/src/bench_compare/problems.rs)",
+        "n": n, "m": n,
+        "modes": MIXED_MODES.iter().map(|m| m.to_vec()).collect::<Vec<_>>(),
+        "a": rows(a.as_ref()), "b": rows(b.as_ref()),
+        "q": rows(q.as_ref()), "r": rows(r.as_ref()),
+        "x": rows(x.as_ref()),
+    })
+}
+
 fn from_rows(r: &[Vec<f64>]) -> Result<Mat<f64>, String> {
     let ncols = r.first().map_or(0, Vec::len);
     if r.iter().any(|row| row.len() != ncols) {
@@ -246,6 +319,48 @@ mod tests {
         assert_eq!(pf::mat(&a, "controller/m").ncols(), 2);
         assert_eq!(pf::mat(&a, "controller/feedforward").ncols(), 2);
         assert_ne!(random(4).unwrap()["a"], a["a"]);
+    }
+
+    #[test]
+    fn the_mixed_problem_takes_the_generalized_schur_fallback() {
+        // Its closed form: each mode's root solves its scalar DARE
+        // a^2 x - x - (a b x)^2 / (r + b^2 x) + q = 0, relative to the largest term.
+        for m in MIXED_MODES {
+            let [a, b, q, r] = m;
+            let x = scalar_dare_root(m);
+            let terms = [a * a * x, x, (a * b * x).powi(2) / (r + b * b * x), q];
+            let res = terms[0] - terms[1] - terms[2] + terms[3];
+            let top = terms.iter().fold(0.0_f64, |t, v| t.max(v.abs()));
+            assert!(
+                res.abs() <= 1e-14 * top,
+                "mode {m:?}: residual {res:e} of {top:e}"
+            );
+        }
+        let v = mixed();
+        assert_eq!(v, mixed());
+        let [a, b, q, r, x] = ["a", "b", "q", "r", "x"].map(|k| pf::mat(&v, k));
+        let sol = lqg_linalg::dare(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &lqg_linalg::DareParams::default(),
+        )
+        .unwrap();
+        assert!(
+            matches!(
+                sol.info.method,
+                lqg_linalg::DareMethod::GeneralizedSchur
+                    | lqg_linalg::DareMethod::GeneralizedSchurWithNewtonRefinement
+            ),
+            "{:?}",
+            sol.info
+        );
+        // 2.4e-15 when written; SciPy 1.17.1's solve_discrete_are reached 8.5e-7 and
+        // SLICOT SB02OD (slycot 0.7.1) 3.5e-8 on the same matrices.
+        let err = (&sol.x - &x).norm_l2() / x.norm_l2();
+        assert!(err <= 1e-13, "relative error {err:e}");
     }
 
     #[test]

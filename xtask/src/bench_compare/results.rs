@@ -405,6 +405,7 @@ pub(crate) mod tests {
             spread_s: Some(s * 0.05),
             skipped: None,
             check: None,
+            error: None,
         };
         let mut peers = vec![
             timing("dare/paper", "scipy", 420e-6),

@@ -481,6 +481,28 @@ fn info() -> Result<Value, String> {
         let v = dare_info(&dare_of(&pf::try_load(&format!("random_n{n}"))?))?;
         out.insert(format!("dare/random_n{n}"), v);
     }
+    // The hard problem: what the solver did and its error against the closed form.
+    let mixed = pf::try_load("mixed_n12")?;
+    let d = dare_of(&mixed);
+    let want = pf::try_mat(&mixed, "x")?;
+    let s = dare(
+        d.a.as_ref(),
+        d.b.as_ref(),
+        d.q.as_ref(),
+        d.r.as_ref(),
+        None,
+        &params,
+    )
+    .map_err(|e| format!("mixed_n12: {e}"))?;
+    out.insert(
+        "dare/mixed_n12".into(),
+        json!({
+            "n": d.a.nrows(), "m": d.b.ncols(),
+            "method": format!("{:?}", s.info.method),
+            "residual": s.residual,
+            "error": (&s.x - &want).norm_l2() / want.norm_l2(),
+        }),
+    );
     let e =
         expm_with_info(pf::try_mat(&paper, "expm_input")?.as_ref()).map_err(|e| e.to_string())?;
     let expm_info = json!({

@@ -1832,6 +1832,7 @@ pub(crate) fn compensated_floor(n: usize, m: usize, scale: f64, tk: f64) -> f64 
 const COMPENSATED_UP_TO: usize = 32;
 
 /// Error-free product $a b = p + e$ (Dekker's splitting; no FMA needed).
+#[cfg(test)]
 #[inline(always)]
 fn two_prod(a: f64, b: f64) -> (f64, f64) {
     const SPLIT: f64 = 134_217_729.0; // 2^27 + 1
@@ -1844,13 +1845,16 @@ fn two_prod(a: f64, b: f64) -> (f64, f64) {
 
 /// Compensated sum of products (Ogita, Rump, Oishi 2005, "Accurate sum and dot product",
 /// SIAM J. Sci. Comput. 26(6), algorithm Dot2): as accurate as if computed in twice the
-/// working precision.
+/// working precision. The entry-by-entry reference of [`compensated_residual`] (tests);
+/// [`DotColumn`] runs the same steps on a column of sums.
+#[cfg(test)]
 #[derive(Clone, Copy, Default)]
 struct Dot2 {
     s: f64,
     c: f64,
 }
 
+#[cfg(test)]
 impl Dot2 {
     #[inline(always)]
     fn add(&mut self, v: f64) {
@@ -1878,7 +1882,245 @@ impl Dot2 {
 /// equals $\mathcal{R}(X)$ plus $(K - K_*)^T (R + B^T X B)(K - K_*)$: the rounding error of
 /// the computed gain enters only squared. Each entry is accurate to about $\varepsilon^2$ of
 /// the terms, then rounded.
+///
+/// Each entry is one compensated sum (Dot2 of Ogita, Rump and Oishi 2005) over its terms in a fixed order; the entries of a column
+/// are accumulated together, lane by lane (so that the independent sums overlap and
+/// vectorize, on transposed copies where a term runs along a row), and the error of each
+/// product comes from one fused multiply-add where the CPU has them, else from Dekker's
+/// splitting: both are exact, so every entry gets the bits of the entry-by-entry form
+/// (tested against it). On the order-12 `dare/mixed_n12` (twelve evaluations a solve,
+/// callgrind): 1.04 M instructions an evaluation entry by entry with Dekker's products,
+/// 0.23 M by columns with FMA; the solve's median 1.39 ms -> 0.69 ms (300 calls).
 fn compensated_residual(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: the only requirement of `compensated_residual_fma` is the `avx2` and
+        // `fma` target features, detected at run time just above.
+        return unsafe { compensated_residual_fma(out, p, x, k) };
+    }
+    compensated_residual_in::<false>(out, p, x, k);
+}
+
+/// [`compensated_residual_in`] compiled with AVX2 and FMA instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn compensated_residual_fma(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
+    compensated_residual_in::<true>(out, p, x, k);
+}
+
+/// One column of compensated sums (Dot2 of Ogita, Rump and Oishi 2005, "Accurate sum and
+/// dot product", SIAM J. Sci. Comput. 26(6): as accurate as if computed in twice the
+/// working precision), as two lanes of numbers: sum `i` is `s[i] + c[i]`.
+struct DotColumn {
+    s: Vec<f64>,
+    c: Vec<f64>,
+}
+
+impl DotColumn {
+    fn new(len: usize) -> Self {
+        Self {
+            s: vec![0.0; len],
+            c: vec![0.0; len],
+        }
+    }
+
+    /// Every sum of the first `len` back to zero.
+    #[inline(always)]
+    fn reset(&mut self, len: usize) {
+        self.s[..len].fill(0.0);
+        self.c[..len].fill(0.0);
+    }
+
+    /// Sum `i` takes `v[i]` (`-v[i]` with `negate`) by Knuth's TwoSum.
+    #[inline(always)]
+    fn add(&mut self, v: &[f64], negate: bool) {
+        let len = v.len();
+        for ((s, c), &v) in self.s[..len].iter_mut().zip(&mut self.c[..len]).zip(v) {
+            let v = if negate { -v } else { v };
+            let t = *s + v;
+            let bb = t - *s;
+            *c += (*s - (t - bb)) + (v - bb);
+            *s = t;
+        }
+    }
+
+    /// Sum `i` takes the product `lhs[i] y` (`-lhs[i] y` with `negate`) and, separately,
+    /// its exact rounding error: by one FMA with `FMA`, else by Dekker's splitting (`y`'s
+    /// halves formed once).
+    #[inline(always)]
+    fn add_prod<const FMA: bool>(&mut self, lhs: &[f64], y: f64, negate: bool) {
+        const SPLIT: f64 = 134_217_729.0; // 2^27 + 1
+        let cy = SPLIT * y;
+        let yh = cy - (cy - y);
+        let yl = y - yh;
+        let len = lhs.len();
+        for ((s, c), &a) in self.s[..len].iter_mut().zip(&mut self.c[..len]).zip(lhs) {
+            let a = if negate { -a } else { a };
+            let p = a * y;
+            let e = if FMA {
+                a.mul_add(y, -p)
+            } else {
+                let ca = SPLIT * a;
+                let ah = ca - (ca - a);
+                let al = a - ah;
+                ((ah * yh - p) + ah * yl + al * yh) + al * yl
+            };
+            let t = *s + p;
+            let bb = t - *s;
+            *c += (*s - (t - bb)) + (p - bb);
+            *s = t;
+            *c += e;
+        }
+    }
+
+    /// The first `hi.len()` sums as unevaluated pairs `hi + lo`.
+    #[inline(always)]
+    fn split_into(&self, hi: &mut [f64], lo: &mut [f64]) {
+        let len = hi.len();
+        for (((h, l), &s), &c) in hi
+            .iter_mut()
+            .zip(lo.iter_mut())
+            .zip(&self.s[..len])
+            .zip(&self.c[..len])
+        {
+            *h = s + c;
+            *l = c - (*h - s);
+        }
+    }
+}
+
+/// `rows x cols` column-major `a` transposed.
+fn transposed(a: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    let mut t = vec![0.0; rows * cols];
+    for j in 0..cols {
+        for i in 0..rows {
+            t[j + i * cols] = a[i + j * rows];
+        }
+    }
+    t
+}
+
+/// The double-double product `lhs * rhs` (`lhs` column-major `rows x inner`, `rhs`
+/// `inner x cols`, each entry one compensated sum over `l` in increasing order), into
+/// `hi`, `lo`.
+#[inline(always)]
+fn dd_product<const FMA: bool>(
+    acc: &mut DotColumn,
+    lhs: &[f64],
+    rhs: &[f64],
+    (rows, inner, cols): (usize, usize, usize),
+    hi: &mut [f64],
+    lo: &mut [f64],
+) {
+    for j in 0..cols {
+        acc.reset(rows);
+        for l in 0..inner {
+            acc.add_prod::<FMA>(&lhs[l * rows..][..rows], rhs[l + j * inner], false);
+        }
+        acc.split_into(&mut hi[j * rows..][..rows], &mut lo[j * rows..][..rows]);
+    }
+}
+
+/// The double-double product `lhs * (rhs_hi + rhs_lo)` of [`dd_product`], both parts of
+/// each `rhs` entry taken exactly (`hi` first), plus the `rows x cols` matrices of `add`:
+/// `add.0` summed before the products, `add.1` after them.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn dd_product2<const FMA: bool>(
+    acc: &mut DotColumn,
+    lhs: &[f64],
+    (rhs_hi, rhs_lo): (&[f64], &[f64]),
+    add: (Option<&[f64]>, Option<&[f64]>),
+    (rows, inner, cols): (usize, usize, usize),
+    hi: &mut [f64],
+    lo: &mut [f64],
+) {
+    for j in 0..cols {
+        acc.reset(rows);
+        if let Some(first) = add.0 {
+            acc.add(&first[j * rows..][..rows], false);
+        }
+        for l in 0..inner {
+            let col = &lhs[l * rows..][..rows];
+            acc.add_prod::<FMA>(col, rhs_hi[l + j * inner], false);
+            acc.add_prod::<FMA>(col, rhs_lo[l + j * inner], false);
+        }
+        if let Some(last) = add.1 {
+            acc.add(&last[j * rows..][..rows], false);
+        }
+        acc.split_into(&mut hi[j * rows..][..rows], &mut lo[j * rows..][..rows]);
+    }
+}
+
+/// [`compensated_residual`]'s arithmetic, the product errors by FMA with `FMA`.
+#[inline(always)]
+fn compensated_residual_in<const FMA: bool>(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
+    let (n, m) = (p.n, p.m);
+    let a = &p.a;
+    // Rows of A and B, and K' (n x m), as columns.
+    let at = transposed(a, n, n);
+    let bt = transposed(&p.b, n, m);
+    let kt = transposed(k, m, n);
+    let mut acc = DotColumn::new(n.max(m));
+    let pair = |len: usize| (vec![0.0; len], vec![0.0; len]);
+    let (mut xa_h, mut xa_l) = pair(n * n);
+    dd_product::<FMA>(&mut acc, x, a, (n, n, n), &mut xa_h, &mut xa_l);
+    let (mut xb_h, mut xb_l) = pair(n * m);
+    dd_product::<FMA>(&mut acc, x, &p.b, (n, n, m), &mut xb_h, &mut xb_l);
+    // T = A' X B + S (n x m), W = R + B' X B (m x m), W K (m x n).
+    let (mut t_h, mut t_l) = pair(n * m);
+    let rhs = (xb_h.as_slice(), xb_l.as_slice());
+    let add_s = (None, p.s.as_deref());
+    dd_product2::<FMA>(&mut acc, &at, rhs, add_s, (n, n, m), &mut t_h, &mut t_l);
+    let (mut w_h, mut w_l) = pair(m * m);
+    let add_r = (Some(p.r.as_slice()), None);
+    dd_product2::<FMA>(&mut acc, &bt, rhs, add_r, (m, n, m), &mut w_h, &mut w_l);
+    let (mut wk_h, mut wk_l) = pair(m * n);
+    for j in 0..n {
+        acc.reset(m);
+        for q in 0..m {
+            let y = k[q + j * m];
+            acc.add_prod::<FMA>(&w_h[q * m..][..m], y, false);
+            acc.add_prod::<FMA>(&w_l[q * m..][..m], y, false);
+        }
+        acc.split_into(&mut wk_h[j * m..][..m], &mut wk_l[j * m..][..m]);
+    }
+    for j in 0..n {
+        acc.reset(n);
+        acc.add(&p.q[j * n..][..n], false);
+        acc.add(&x[j * n..][..n], true);
+        for l in 0..n {
+            let col = &at[l * n..][..n];
+            acc.add_prod::<FMA>(col, xa_h[l + j * n], false);
+            acc.add_prod::<FMA>(col, xa_l[l + j * n], false);
+        }
+        for q in 0..m {
+            let y = k[q + j * m];
+            acc.add_prod::<FMA>(&t_h[q * n..][..n], y, true);
+            acc.add_prod::<FMA>(&t_l[q * n..][..n], y, true);
+            let kq = &kt[q * n..][..n];
+            acc.add_prod::<FMA>(kq, t_h[j + q * n], true);
+            acc.add_prod::<FMA>(kq, t_l[j + q * n], true);
+            acc.add_prod::<FMA>(kq, wk_h[q + j * m], false);
+            acc.add_prod::<FMA>(kq, wk_l[q + j * m], false);
+        }
+        for (o, (&s, &c)) in out[j * n..][..n].iter_mut().zip(acc.s.iter().zip(&acc.c)) {
+            *o = s + c;
+        }
+    }
+}
+
+#[cfg(test)]
+/// [`compensated_residual`] entry by entry, as it was written first: the reference its
+/// column-wise form must reproduce bit for bit (tests).
+///
+/// The residual at `x` in the form that is stationary in the gain,
+/// $Q + A^T X A - X - T K - K^T T^T + K^T (R + B^T X B) K$ with $T = A^T X B + S$, which
+/// equals $\mathcal{R}(X)$ plus $(K - K_*)^T (R + B^T X B)(K - K_*)$: the rounding error of
+/// the computed gain enters only squared. Each entry is accurate to about $\varepsilon^2$ of
+/// the terms, then rounded.
+fn compensated_residual_reference(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
     let (n, m) = (p.n, p.m);
     let (a, b) = (&p.a, &p.b);
     // Double-double products, column-major: dd(rows, cols, f(i, j, acc)).
@@ -2410,6 +2652,78 @@ mod tests {
                 "n = {n}"
             );
         }
+    }
+
+    #[test]
+    fn compensated_residual_by_columns_gives_the_bits_of_the_entry_by_entry_sums() {
+        // Orders and input counts around the vector widths, with and without S, entries
+        // over 16 orders of magnitude and of both signs (so that sums cancel), on both
+        // instruction paths: the dispatched one (FMA where the CPU has it) and the
+        // baseline (Dekker's splitting).
+        let entry = |k: usize, scale: i32| {
+            let t = (0.7 + 1.3 * k as f64).sin();
+            t * 10f64.powi(((k * 7) % 17) as i32 - 8 + scale)
+        };
+        let mut cases = 0;
+        for (n, m) in [
+            (1, 1),
+            (2, 1),
+            (3, 2),
+            (5, 5),
+            (8, 3),
+            (9, 4),
+            (12, 12),
+            (17, 6),
+        ] {
+            for cross in [false, true] {
+                let a = Mat::from_fn(n, n, |i, j| entry(i + 3 * j, 0));
+                let b = Mat::from_fn(n, m, |i, j| entry(5 + i * 11 + j, 1));
+                let q = Mat::from_fn(n, n, |i, j| entry(i.min(j) * 13 + i.max(j), -1));
+                let r = Mat::from_fn(
+                    m,
+                    m,
+                    |i, j| {
+                        if i == j { 1.0 + entry(i, 0).abs() } else { 0.0 }
+                    },
+                );
+                let s = cross.then(|| Mat::from_fn(n, m, |i, j| 1e-3 * entry(2 * i + 7 * j, 0)));
+                let p = Problem::new(
+                    a.as_ref(),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    s.as_ref().map(Mat::as_ref),
+                )
+                .unwrap();
+                let x: Vec<f64> = (0..n * n)
+                    .map(|e| entry((e % n).min(e / n) * 17 + (e % n).max(e / n), 2))
+                    .collect();
+                let k: Vec<f64> = (0..m * n).map(|e| entry(3 * e + 1, -2)).collect();
+                // And at the solution of a stable problem, where the residual cancels to
+                // rounding and its value rests on the sums' low parts.
+                let stable = Mat::from_fn(n, n, |i, j| (0.3 + (i + 3 * j) as f64).sin() / n as f64);
+                let bs = Mat::from_fn(n, m, |i, j| (1.1 + (2 * i + 5 * j) as f64).cos());
+                let (qs, rs) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(m, m));
+                let (a2, b2, q2, r2) = (stable.as_ref(), bs.as_ref(), qs.as_ref(), rs.as_ref());
+                let sol = dare(a2, b2, q2, r2, None, &DareParams::default()).unwrap();
+                let ps = Problem::new(a2, b2, q2, r2, None).unwrap();
+                let at_solution = (dense::to_vec(sol.x.as_ref()), dense::to_vec(sol.k.as_ref()));
+                for (p, x, k) in [(&p, &x, &k), (&ps, &at_solution.0, &at_solution.1)] {
+                    let mut want = vec![0.0; n * n];
+                    compensated_residual_reference(&mut want, p, x, k);
+                    let mut got = vec![0.0; n * n];
+                    compensated_residual(&mut got, p, x, k);
+                    let mut baseline = vec![0.0; n * n];
+                    compensated_residual_in::<false>(&mut baseline, p, x, k);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&got), bits(&want), "n {n}, m {m}, cross {cross}");
+                    assert_eq!(bits(&baseline), bits(&want), "n {n}, m {m}, cross {cross}");
+                    assert!(want.iter().all(|v| v.is_finite()));
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 32);
     }
 
     /// Above order 160 the eigenvalues come from faer, whose solver failed an internal

@@ -88,41 +88,20 @@ fn bench_dare(c: &mut Criterion) {
     // The hard problem of `mixed_n12` (a closed-form DARE that defeats the doubling):
     // the generalized Schur fallback's path, QZ of the order-24 pencils and the
     // candidates' refinement and verification.
-    let v = &problem_file::load("mixed_n12");
-    let [a, b, q, r] = ["a", "b", "q", "r"].map(|k| problem_file::mat(v, k));
+    let mixed = dare_data(&problem_file::load("mixed_n12"));
     c.bench_function("dare/mixed_n12", |bch| {
-        bch.iter(|| {
-            dare(
-                black_box(a.as_ref()),
-                b.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &params,
-            )
-            .unwrap()
-        })
+        bch.iter(|| solve_dare(&mixed, &params))
     });
     let mut group = c.benchmark_group("dare");
     for n in problem_file::SIZES {
-        let [a, b, q, r] = random_dare(n);
+        let data = random_dare(n);
         if n >= 128 {
             // Seconds a call: ten single-iteration samples instead of criterion's
             // 1 + 2 + ... + 10 iterations of linear sampling.
             group.sample_size(10).sampling_mode(SamplingMode::Flat);
         }
         group.bench_function(format!("random_n{n}"), |bch| {
-            bch.iter(|| {
-                dare(
-                    black_box(a.as_ref()),
-                    b.as_ref(),
-                    q.as_ref(),
-                    r.as_ref(),
-                    None,
-                    &params,
-                )
-                .unwrap()
-            })
+            bch.iter(|| solve_dare(&data, &params))
         });
     }
     group.finish();
@@ -152,8 +131,26 @@ fn bench_dare(c: &mut Criterion) {
 
 /// The DARE data `[a, b, q, r]` of the problem file `random_n{n}`.
 fn random_dare(n: usize) -> [Mat<f64>; 4] {
-    let v = &problem_file::load(&format!("random_n{n}"));
+    dare_data(&problem_file::load(&format!("random_n{n}")))
+}
+
+/// The DARE data `[a, b, q, r]` of a problem file.
+fn dare_data(v: &serde_json::Value) -> [Mat<f64>; 4] {
     ["a", "b", "q", "r"].map(|name| problem_file::mat(v, name))
+}
+
+/// `dare` on `[a, b, q, r]` (`a` through `black_box`).
+fn solve_dare(d: &[Mat<f64>; 4], params: &DareParams) -> DareSolution {
+    let [a, b, q, r] = d;
+    dare(
+        black_box(a.as_ref()),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        params,
+    )
+    .unwrap()
 }
 
 /// `A - B K` of the DARE `(a, b, q, r)`: the closed loop whose eigenvalues the solution

@@ -109,6 +109,18 @@ enum Case {
     MonteCarlo(Box<Simulation>, MonteCarloOptions),
 }
 
+/// `dare` on `d`.
+fn solve(d: &Dare, params: &DareParams) -> Result<DareSolution, lqg_linalg::LinalgError> {
+    dare(
+        d.a.as_ref(),
+        d.b.as_ref(),
+        d.q.as_ref(),
+        d.r.as_ref(),
+        None,
+        params,
+    )
+}
+
 fn dare_of(v: &Value) -> Dare {
     Dare {
         a: pf::mat(v, "a"),
@@ -203,15 +215,7 @@ impl Case {
             "dare/paper" => Case::Dare(paper_dare(&paper)),
             "dare_into/paper" => {
                 let d = paper_dare(&paper);
-                let out = dare(
-                    d.a.as_ref(),
-                    d.b.as_ref(),
-                    d.q.as_ref(),
-                    d.r.as_ref(),
-                    None,
-                    &DareParams::default(),
-                )
-                .map_err(|e| e.to_string())?;
+                let out = solve(&d, &DareParams::default()).map_err(|e| e.to_string())?;
                 Case::DareInto(d, Box::new(out))
             }
             "dlqr/paper" => Case::Dlqr(paper_dare(&paper)),
@@ -442,25 +446,18 @@ fn info() -> Result<Value, String> {
     let paper = pf::try_load("paper")?;
     let mut out = serde_json::Map::new();
     let dare_info = |d: &Dare| {
-        dare(
-            d.a.as_ref(),
-            d.b.as_ref(),
-            d.q.as_ref(),
-            d.r.as_ref(),
-            None,
-            &params,
-        )
-        .map(|s| {
-            json!({
-                "n": d.a.nrows(), "m": d.b.ncols(),
-                "iterations": s.info.iterations,
-                "low_rank_steps": s.info.low_rank_steps,
-                "refinement_steps": s.info.refinement_steps,
-                "smith_steps": s.info.smith_steps,
-                "residual_evaluations": s.info.residual_evaluations,
+        solve(d, &params)
+            .map(|s| {
+                json!({
+                    "n": d.a.nrows(), "m": d.b.ncols(),
+                    "iterations": s.info.iterations,
+                    "low_rank_steps": s.info.low_rank_steps,
+                    "refinement_steps": s.info.refinement_steps,
+                    "smith_steps": s.info.smith_steps,
+                    "residual_evaluations": s.info.residual_evaluations,
+                })
             })
-        })
-        .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())
     };
     let paper_lqr = dare_info(&paper_dare(&paper))?;
     out.insert("dare/paper".into(), paper_lqr.clone());
@@ -485,15 +482,7 @@ fn info() -> Result<Value, String> {
     let mixed = pf::try_load("mixed_n12")?;
     let d = dare_of(&mixed);
     let want = pf::try_mat(&mixed, "x")?;
-    let s = dare(
-        d.a.as_ref(),
-        d.b.as_ref(),
-        d.q.as_ref(),
-        d.r.as_ref(),
-        None,
-        &params,
-    )
-    .map_err(|e| format!("mixed_n12: {e}"))?;
+    let s = solve(&d, &params).map_err(|e| format!("mixed_n12: {e}"))?;
     out.insert(
         "dare/mixed_n12".into(),
         json!({

@@ -157,13 +157,15 @@ pub fn combined_filter() -> String {
 
 /// The ids measured a second time ([`keep_lower`]): the goals, `expm_into/5x5` and
 /// `dare_into/paper` (quoted in the limits of the exponential and of `dare/paper`), the
-/// DARE's scaling series and the `parts/*` (summed into the measured floors).
+/// DARE's scaling series, the hard `dare/mixed_n12` (compared with the peers) and the
+/// `parts/*` (summed into the measured floors).
 pub fn second_round_filter(goals: &[&str]) -> String {
     let mut ids: Vec<&str> = goals.to_vec();
     ids.extend([
         "expm_into/5x5",
         "dare_into/paper",
         "dare/random_n[0-9]+",
+        "dare/mixed_n12",
         "parts/.*",
     ]);
     format!("^({})$", ids.join("|"))
@@ -345,7 +347,7 @@ mod tests {
         let f = second_round_filter(&["expm/5x5", "dare/paper"]);
         assert_eq!(
             f,
-            "^(expm/5x5|dare/paper|expm_into/5x5|dare_into/paper|dare/random_n[0-9]+|parts/.*)$"
+            "^(expm/5x5|dare/paper|expm_into/5x5|dare_into/paper|dare/random_n[0-9]+|dare/mixed_n12|parts/.*)$"
         );
     }
 

@@ -932,7 +932,7 @@ pub fn render(r: &Results) -> String {
     if !r.rounds.is_empty() {
         let _ = writeln!(
             o,
-            "- Two rounds: the goals, `expm_into/5x5`, `dare_into/paper`, the DARE's scaling series (`dare/random_n*`) and the `parts/*` ran a second time after the peers, minutes after the first round; each is quoted with the lower of its two medians, so that a burst of load during one round does not set its number (the goals table lists both rounds)."
+            "- Two rounds: the goals, `expm_into/5x5`, `dare_into/paper`, the DARE's scaling series (`dare/random_n*`), `dare/mixed_n12` and the `parts/*` ran a second time after the peers, minutes after the first round; each is quoted with the lower of its two medians, so that a burst of load during one round does not set its number (the goals table lists both rounds)."
         );
     }
     let _ = writeln!(

@@ -1883,14 +1883,15 @@ impl Dot2 {
 /// the computed gain enters only squared. Each entry is accurate to about $\varepsilon^2$ of
 /// the terms, then rounded.
 ///
-/// Each entry is one compensated sum (Dot2 of Ogita, Rump and Oishi 2005) over its terms in a fixed order; the entries of a column
-/// are accumulated together, lane by lane (so that the independent sums overlap and
-/// vectorize, on transposed copies where a term runs along a row), and the error of each
-/// product comes from one fused multiply-add where the CPU has them, else from Dekker's
-/// splitting: both are exact, so every entry gets the bits of the entry-by-entry form
-/// (tested against it). On the order-12 `dare/mixed_n12` (twelve evaluations a solve,
-/// callgrind): 1.04 M instructions an evaluation entry by entry with Dekker's products,
-/// 0.23 M by columns with FMA; the solve's median 1.39 ms -> 0.69 ms (300 calls).
+/// Each entry is one compensated sum (Dot2 of Ogita, Rump and Oishi 2005) over its terms
+/// in a fixed order; the entries of a column are accumulated together, lane by lane (so
+/// that the independent sums overlap and vectorize, on transposed copies where a term runs
+/// along a row), and the error of each product comes from one fused multiply-add where the
+/// CPU has them, else from Dekker's splitting: both are exact, so every entry gets the bits
+/// of the entry-by-entry form (tested against it). On the order-12 `dare/mixed_n12`
+/// (twelve evaluations a solve, callgrind): 1.04 M instructions an evaluation entry by
+/// entry with Dekker's products, 0.23 M by columns with FMA; the solve's median
+/// 1.39 ms -> 0.69 ms (300 calls).
 fn compensated_residual(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {

@@ -1241,6 +1241,8 @@ struct Work {
     k: Vec<f64>,    // m x n
     tm: Vec<f64>,   // n x m: A'XB + S
     res: Vec<f64>,  // n x n residual
+    /// The compensated residual's buffers (sized on first use).
+    dot: DotScratch,
     /// The rounding floor of the last compensated residual ([`compensated_floor`]; zero
     /// after a plain one).
     floor: f64,
@@ -1289,6 +1291,7 @@ impl Work {
             k: vec![0.0; m * n],
             tm: vec![0.0; n * m],
             res: vec![0.0; nn],
+            dot: DotScratch::default(),
             floor: 0.0,
             smith: SmithWork::default(),
             eig_work: eig::EigWork::default(),
@@ -1783,7 +1786,7 @@ fn evaluate(p: &Problem, x: &[f64], w: &mut Work, compensated: bool) -> Result<f
         *r += q - x - t;
     }
     if compensated {
-        compensated_residual(&mut w.res, p, x, &w.k);
+        compensated_residual(&mut w.res, p, x, &w.k, &mut w.dot);
     }
     dense::symmetrize_in_place(&mut w.res, n);
     let scale = dense::norm_fro_fast(&p.q) + axa + dense::norm_fro_fast(x) + tk;
@@ -1892,43 +1895,53 @@ impl Dot2 {
 /// (twelve evaluations a solve, callgrind): 1.04 M instructions an evaluation entry by
 /// entry with Dekker's products, 0.23 M by columns with FMA; the solve's median
 /// 1.39 ms -> 0.69 ms (300 calls).
-fn compensated_residual(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
+fn compensated_residual(
+    out: &mut [f64],
+    p: &Problem,
+    x: &[f64],
+    k: &[f64],
+    scratch: &mut DotScratch,
+) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         #[allow(unsafe_code)]
         // SAFETY: the only requirement of `compensated_residual_fma` is the `avx2` and
         // `fma` target features, detected at run time just above.
-        return unsafe { compensated_residual_fma(out, p, x, k) };
+        return unsafe { compensated_residual_fma(out, p, x, k, scratch) };
     }
-    compensated_residual_in::<false>(out, p, x, k);
+    compensated_residual_in::<false>(out, p, x, k, scratch);
 }
 
 /// [`compensated_residual_in`] compiled with AVX2 and FMA instructions.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn compensated_residual_fma(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
-    compensated_residual_in::<true>(out, p, x, k);
+fn compensated_residual_fma(
+    out: &mut [f64],
+    p: &Problem,
+    x: &[f64],
+    k: &[f64],
+    scratch: &mut DotScratch,
+) {
+    compensated_residual_in::<true>(out, p, x, k, scratch);
 }
 
 /// One column of compensated sums (Dot2 of Ogita, Rump and Oishi 2005, "Accurate sum and
 /// dot product", SIAM J. Sci. Comput. 26(6): as accurate as if computed in twice the
 /// working precision), as two lanes of numbers: sum `i` is `s[i] + c[i]`.
+#[derive(Default)]
 struct DotColumn {
     s: Vec<f64>,
     c: Vec<f64>,
 }
 
 impl DotColumn {
-    fn new(len: usize) -> Self {
-        Self {
-            s: vec![0.0; len],
-            c: vec![0.0; len],
-        }
-    }
-
-    /// Every sum of the first `len` back to zero.
+    /// Every sum of the first `len` back to zero (the lanes grown to `len` if shorter).
     #[inline(always)]
     fn reset(&mut self, len: usize) {
+        if self.s.len() < len {
+            self.s.resize(len, 0.0);
+            self.c.resize(len, 0.0);
+        }
         self.s[..len].fill(0.0);
         self.c[..len].fill(0.0);
     }
@@ -1991,15 +2004,26 @@ impl DotColumn {
     }
 }
 
-/// `rows x cols` column-major `a` transposed.
-fn transposed(a: &[f64], rows: usize, cols: usize) -> Vec<f64> {
-    let mut t = vec![0.0; rows * cols];
-    for j in 0..cols {
-        for i in 0..rows {
-            t[j + i * cols] = a[i + j * rows];
-        }
-    }
-    t
+/// The buffers of [`compensated_residual`], kept in [`Work`] so that the Newton steps of
+/// a refinement do not allocate them again: the transposes of A, B and K, the sums of a
+/// column, and the double-double products as `(hi, lo)` pairs.
+#[derive(Default)]
+struct DotScratch {
+    at: Vec<f64>,
+    bt: Vec<f64>,
+    kt: Vec<f64>,
+    acc: DotColumn,
+    xa: (Vec<f64>, Vec<f64>),
+    xb: (Vec<f64>, Vec<f64>),
+    t: (Vec<f64>, Vec<f64>),
+    w: (Vec<f64>, Vec<f64>),
+    wk: (Vec<f64>, Vec<f64>),
+}
+
+/// A `(hi, lo)` pair of [`DotScratch`] sized to `len` (zeros).
+fn fit_pair(pair: &mut (Vec<f64>, Vec<f64>), len: usize) {
+    zero_fill(&mut pair.0, len);
+    zero_fill(&mut pair.1, len);
 }
 
 /// The double-double product `lhs * rhs` (`lhs` column-major `rows x inner`, `rhs`
@@ -2056,28 +2080,47 @@ fn dd_product2<const FMA: bool>(
 
 /// [`compensated_residual`]'s arithmetic, the product errors by FMA with `FMA`.
 #[inline(always)]
-fn compensated_residual_in<const FMA: bool>(out: &mut [f64], p: &Problem, x: &[f64], k: &[f64]) {
+fn compensated_residual_in<const FMA: bool>(
+    out: &mut [f64],
+    p: &Problem,
+    x: &[f64],
+    k: &[f64],
+    scratch: &mut DotScratch,
+) {
     let (n, m) = (p.n, p.m);
     let a = &p.a;
+    let DotScratch {
+        at,
+        bt,
+        kt,
+        acc,
+        xa,
+        xb,
+        t,
+        w,
+        wk,
+    } = scratch;
     // Rows of A and B, and K' (n x m), as columns.
-    let at = transposed(a, n, n);
-    let bt = transposed(&p.b, n, m);
-    let kt = transposed(k, m, n);
-    let mut acc = DotColumn::new(n.max(m));
-    let pair = |len: usize| (vec![0.0; len], vec![0.0; len]);
-    let (mut xa_h, mut xa_l) = pair(n * n);
-    dd_product::<FMA>(&mut acc, x, a, (n, n, n), &mut xa_h, &mut xa_l);
-    let (mut xb_h, mut xb_l) = pair(n * m);
-    dd_product::<FMA>(&mut acc, x, &p.b, (n, n, m), &mut xb_h, &mut xb_l);
+    transpose_into(at, a, n, n);
+    transpose_into(bt, &p.b, n, m);
+    transpose_into(kt, k, m, n);
+    fit_pair(xa, n * n);
+    let (xa_h, xa_l) = (&mut xa.0, &mut xa.1);
+    dd_product::<FMA>(acc, x, a, (n, n, n), xa_h, xa_l);
+    fit_pair(xb, n * m);
+    dd_product::<FMA>(acc, x, &p.b, (n, n, m), &mut xb.0, &mut xb.1);
     // T = A' X B + S (n x m), W = R + B' X B (m x m), W K (m x n).
-    let (mut t_h, mut t_l) = pair(n * m);
-    let rhs = (xb_h.as_slice(), xb_l.as_slice());
+    fit_pair(t, n * m);
+    let (t_h, t_l) = (&mut t.0, &mut t.1);
+    let rhs = (xb.0.as_slice(), xb.1.as_slice());
     let add_s = (None, p.s.as_deref());
-    dd_product2::<FMA>(&mut acc, &at, rhs, add_s, (n, n, m), &mut t_h, &mut t_l);
-    let (mut w_h, mut w_l) = pair(m * m);
+    dd_product2::<FMA>(acc, at, rhs, add_s, (n, n, m), t_h, t_l);
+    fit_pair(w, m * m);
+    let (w_h, w_l) = (&mut w.0, &mut w.1);
     let add_r = (Some(p.r.as_slice()), None);
-    dd_product2::<FMA>(&mut acc, &bt, rhs, add_r, (m, n, m), &mut w_h, &mut w_l);
-    let (mut wk_h, mut wk_l) = pair(m * n);
+    dd_product2::<FMA>(acc, bt, rhs, add_r, (m, n, m), w_h, w_l);
+    fit_pair(wk, m * n);
+    let (wk_h, wk_l) = (&mut wk.0, &mut wk.1);
     for j in 0..n {
         acc.reset(m);
         for q in 0..m {
@@ -2666,6 +2709,8 @@ mod tests {
             t * 10f64.powi(((k * 7) % 17) as i32 - 8 + scale)
         };
         let mut cases = 0;
+        // One scratch for every case, grown and shrunk between them, as `Work` keeps it.
+        let mut scratch = DotScratch::default();
         for (n, m) in [
             (1, 1),
             (2, 1),
@@ -2713,9 +2758,9 @@ mod tests {
                     let mut want = vec![0.0; n * n];
                     compensated_residual_reference(&mut want, p, x, k);
                     let mut got = vec![0.0; n * n];
-                    compensated_residual(&mut got, p, x, k);
+                    compensated_residual(&mut got, p, x, k, &mut scratch);
                     let mut baseline = vec![0.0; n * n];
-                    compensated_residual_in::<false>(&mut baseline, p, x, k);
+                    compensated_residual_in::<false>(&mut baseline, p, x, k, &mut scratch);
                     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&got), bits(&want), "n {n}, m {m}, cross {cross}");
                     assert_eq!(bits(&baseline), bits(&want), "n {n}, m {m}, cross {cross}");

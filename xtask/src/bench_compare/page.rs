@@ -227,14 +227,14 @@ fn mixed_errors(r: &Results) -> Option<String> {
         .get("method")
         .and_then(serde_json::Value::as_str)
         .unwrap_or("?");
-    let mut parts = vec![format!("ours {ours:.1e} (`{method}`)")];
-    for p in r.peers.iter().filter(|p| p.id == MIXED_BENCH) {
-        parts.push(match (&p.error, &p.skipped) {
-            (Some(e), _) => format!("{} {e:.1e}", p.peer),
-            (None, Some(why)) => format!("{} failed ({why})", p.peer),
-            (None, None) => continue,
-        });
-    }
+    let peers = r.peers.iter().filter(|p| p.id == MIXED_BENCH);
+    let parts: Vec<String> = std::iter::once(format!("ours {ours:.1e} (`{method}`)"))
+        .chain(peers.filter_map(|p| match (&p.error, &p.skipped) {
+            (Some(e), _) => Some(format!("{} {e:.1e}", p.peer)),
+            (None, Some(why)) => Some(format!("{} failed ({why})", p.peer)),
+            (None, None) => None,
+        }))
+        .collect();
     Some(format!(
         "Accuracy on `{MIXED_BENCH}` (twelve scalar DAREs of magnitudes 1e-8 to 1e8 mixed by a reflection, whose X is known in closed form; see `xtask/src/bench_compare/problems.rs`), relative Frobenius error of X: {}.",
         parts.join(", ")

@@ -276,15 +276,14 @@ fn mixed() -> Value {
     let u = Mat::from_fn(n, n, |i, j| {
         f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
     });
-    let diag =
-        |f: &dyn Fn(usize) -> f64| Mat::from_fn(n, n, |i, j| if i == j { f(i) } else { 0.0 });
-    let mode = |k: usize| move |i: usize| MIXED_MODES[i][k];
+    let diag = |d: &[f64]| Mat::from_fn(n, n, |i, j| if i == j { d[i] } else { 0.0 });
+    let mode = |k: usize| MIXED_MODES.map(|m| m[k]);
     let a = &u * diag(&mode(0)) * u.transpose();
     let b = &u * diag(&mode(1));
     let q = &u * diag(&mode(2)) * u.transpose();
     let q = Mat::from_fn(n, n, |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
     let r = diag(&mode(3));
-    let x = &u * diag(&|i| scalar_dare_root(MIXED_MODES[i])) * u.transpose();
+    let x = &u * diag(&MIXED_MODES.map(scalar_dare_root)) * u.transpose();
     json!({
         "generator": "cargo xtask bench-problems (xtask/src/bench_compare/problems.rs)",
         "n": n, "m": n,
